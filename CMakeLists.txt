@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.25)
+project(shoal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(SHOAL_SANITIZE "" CACHE STRING "Sanitizer build: address | undefined | (empty)")
+set(SHOAL_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder (reference data)")
+
+include(cmake/ShoalDeps.cmake)
+include(cmake/ShoalHelpers.cmake)
+
+enable_testing()
+
+# Bottom layer first: dependencies point one way (DESIGN.md).
+add_subdirectory(lcmtypes)
+add_subdirectory(world)
+add_subdirectory(orchestrator)   # runtime (bottom) and launcher (top) targets
+add_subdirectory(environment)
+add_subdirectory(acoustics)
+add_subdirectory(vehicle)
+add_subdirectory(orchestrator/launcher)
+add_subdirectory(tests)

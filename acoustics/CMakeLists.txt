@@ -1,0 +1,1 @@
+# acoustics/: see README in this folder (components owned per DESIGN.md).

@@ -1,0 +1,1 @@
+# environment/: see README in this folder (components owned per DESIGN.md).

@@ -1,0 +1,1 @@
+# orchestrator/launcher: the shoal CLI (top layer).

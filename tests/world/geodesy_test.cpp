@@ -1,0 +1,58 @@
+#include <gtest/gtest.h>
+
+#include "shoal/world/geodesy.hpp"
+
+namespace shoal::world {
+namespace {
+
+// Round trip tolerance: 1 mm (issue: "round trips to 1 mm at 250 km").
+constexpr double kRoundTripTol_m = 1e-3;
+
+TEST(Geodesy, EcefOfKnownPoints) {
+  // Equator / prime meridian: x = a exactly.
+  const auto e0 = GeodeticToEcef({0.0, 0.0, 0.0});
+  EXPECT_NEAR(e0.x(), kWgs84A_m, 1e-6);
+  EXPECT_NEAR(e0.y(), 0.0, 1e-6);
+  // North pole: z = b = a (1 - f).
+  const auto ep = GeodeticToEcef({90.0, 0.0, 0.0});
+  EXPECT_NEAR(ep.z(), kWgs84A_m * (1.0 - kWgs84F), 1e-6);
+  EXPECT_NEAR(ep.x(), 0.0, 1e-6);
+}
+
+TEST(Geodesy, NedAxesPointTheRightWay) {
+  const LocalFrame f({36.8, -121.9, 0.0});
+  const auto north = f.ToNed({36.81, -121.9, 0.0});
+  EXPECT_GT(north.x(), 1100.0);  // 0.01 deg lat ~ 1.11 km
+  EXPECT_LT(std::abs(north.y()), 1e-6);
+  const auto east = f.ToNed({36.8, -121.89, 0.0});
+  EXPECT_GT(east.y(), 880.0);  // 0.01 deg lon * cos(36.8) ~ 0.89 km
+  const auto down = f.ToNed({36.8, -121.9, -100.0});
+  EXPECT_NEAR(down.z(), 100.0, 1e-6);
+}
+
+TEST(Geodesy, RoundTripAt250km) {
+  const LocalFrame f({36.8, -121.9, 0.0});
+  for (double az = 0.0; az < 6.28; az += 0.5) {
+    const Eigen::Vector3d p(250e3 * std::cos(az), 250e3 * std::sin(az), 300.0);
+    const auto g = f.ToGeodetic(p);
+    const auto back = f.ToNed(g);
+    EXPECT_LT((back - p).norm(), kRoundTripTol_m) << "azimuth " << az;
+  }
+}
+
+TEST(Geodesy, OneDegreeOfLatitudeMatchesReference) {
+  // WGS84 meridian arc from 36 to 37 deg N: 110,968.30 m (numerical integral
+  // of the meridional radius a(1-e^2)/(1-e^2 sin^2 phi)^1.5). The straight
+  // chord through the Earth is shorter by s^3 / (24 M^2) = 1.35 m with
+  // M = 6.3586e6 m; the tolerance (0.1 m) is far below that correction, so
+  // the test would fail for a frame that ignored curvature.
+  const LocalFrame f({36.0, -122.0, 0.0});
+  const auto p = f.ToNed({37.0, -122.0, 0.0});
+  const double arc_m = 110968.30;
+  const double m_m = 6.3586e6;
+  EXPECT_NEAR(p.norm(), arc_m - arc_m * arc_m * arc_m / (24.0 * m_m * m_m), 0.1);
+  EXPECT_GT(p.z(), 900.0);  // the far point lies below the tangent plane
+}
+
+}  // namespace
+}  // namespace shoal::world

@@ -1,0 +1,1 @@
+# vehicle/: see README in this folder (components owned per DESIGN.md).

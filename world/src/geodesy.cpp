@@ -1,0 +1,64 @@
+#include "shoal/world/geodesy.hpp"
+
+#include <cmath>
+
+namespace shoal::world {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kE2 = kWgs84F * (2.0 - kWgs84F);  // first eccentricity squared
+}  // namespace
+
+Eigen::Vector3d GeodeticToEcef(const Geodetic& g) {
+  const double lat = g.lat_deg * kDeg;
+  const double lon = g.lon_deg * kDeg;
+  const double s = std::sin(lat);
+  const double n = kWgs84A_m / std::sqrt(1.0 - kE2 * s * s);  // prime vertical radius
+  const double c = std::cos(lat);
+  return {(n + g.height_m) * c * std::cos(lon), (n + g.height_m) * c * std::sin(lon),
+          (n * (1.0 - kE2) + g.height_m) * s};
+}
+
+Geodetic EcefToGeodetic(const Eigen::Vector3d& e) {
+  // Fixed-point iteration on latitude (converges in a few steps to 1e-14 rad
+  // for any point near the Earth's surface).
+  const double p = std::hypot(e.x(), e.y());
+  const double lon = std::atan2(e.y(), e.x());
+  double lat = std::atan2(e.z(), p * (1.0 - kE2));
+  double h = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    const double s = std::sin(lat);
+    const double n = kWgs84A_m / std::sqrt(1.0 - kE2 * s * s);
+    h = p / std::cos(lat) - n;
+    const double next = std::atan2(e.z(), p * (1.0 - kE2 * n / (n + h)));
+    const bool done = std::abs(next - lat) < 1e-15;
+    lat = next;
+    if (done) break;
+  }
+  const double s = std::sin(lat);
+  const double n = kWgs84A_m / std::sqrt(1.0 - kE2 * s * s);
+  // Height from the better-conditioned formula away from the poles.
+  h = std::abs(std::cos(lat)) > 1e-6 ? p / std::cos(lat) - n : std::abs(e.z()) / std::abs(s) - n * (1.0 - kE2);
+  return {lat / kDeg, lon / kDeg, h};
+}
+
+LocalFrame::LocalFrame(const Geodetic& origin)
+    : origin_(origin), origin_ecef_m_(GeodeticToEcef(origin)) {
+  const double lat = origin.lat_deg * kDeg;
+  const double lon = origin.lon_deg * kDeg;
+  const double sl = std::sin(lat), cl = std::cos(lat);
+  const double so = std::sin(lon), co = std::cos(lon);
+  r_ned_from_ecef_ << -sl * co, -sl * so, cl,  //
+      -so, co, 0.0,                             //
+      -cl * co, -cl * so, -sl;
+}
+
+Eigen::Vector3d LocalFrame::ToNed(const Geodetic& g) const {
+  return r_ned_from_ecef_ * (GeodeticToEcef(g) - origin_ecef_m_);
+}
+
+Geodetic LocalFrame::ToGeodetic(const Eigen::Vector3d& p_ned_m) const {
+  return EcefToGeodetic(origin_ecef_m_ + r_ned_from_ecef_.transpose() * p_ned_m);
+}
+
+}  // namespace shoal::world
