@@ -1,1 +1,11 @@
-# environment/: see README in this folder (components owned per DESIGN.md).
+# environment/: ocean data (grid, loaders, binary format, interpolation, cells)
+# and the shoal-environment tool. Pure core: no LCM here.
+shoal_add_library(shoal_environment
+  SOURCES src/grid.cpp src/interpolation.cpp src/csv_loader.cpp src/netcdf_loader.cpp
+          src/binary_format.cpp src/loaders.cpp src/cli.cpp
+  DEPS shoal_world Eigen3::Eigen
+  PRIVATE_DEPS Shoal::netcdf)
+
+shoal_add_executable(shoal-environment SOURCES src/main.cpp DEPS shoal_environment)
+
+shoal_add_benchmark(shoal_bench_environment SOURCES bench/environment_bench.cpp DEPS shoal_environment)

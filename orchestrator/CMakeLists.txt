@@ -1,3 +1,13 @@
-# orchestrator/: the participant client and node runtime (bottom layer, linked
-# by every node) and the orchestrator core. The launcher (top layer) lives in
-# orchestrator/launcher and is added after the components.
+# orchestrator/: the bottom layer every node links (bus, participant client,
+# stamped streams, config and scenario loader, test participant) and the
+# orchestrator core. The launcher (top layer, the `shoal` CLI) is in launcher/.
+shoal_add_library(shoal_runtime
+  SOURCES src/bus.cpp src/participant.cpp src/config.cpp src/scenario.cpp src/test_node.cpp src/node_main.cpp
+  DEPS shoal_lcmtypes shoal_world yaml-cpp Threads::Threads)
+
+shoal_add_library(shoal_orchestrator
+  SOURCES src/orchestrator.cpp src/report.cpp
+  DEPS shoal_runtime)
+
+shoal_add_executable(shoal-orchestrator SOURCES src/orchestrator_main.cpp DEPS shoal_orchestrator)
+shoal_add_executable(shoal-testnode SOURCES src/testnode_main.cpp DEPS shoal_runtime)

@@ -1,1 +1,9 @@
-# orchestrator/launcher: the shoal CLI (top layer).
+# orchestrator/launcher: the top layer. Composes the nodes of a scenario
+# (processes or one memq process), records the run, writes the summary; the
+# `shoal` CLI. Components register their node kinds and subcommands here.
+shoal_add_library(shoal_launcher
+  SOURCES src/nodes.cpp src/recorder.cpp src/run.cpp src/summary.cpp src/bench.cpp src/cli.cpp
+  DEPS shoal_orchestrator shoal_runtime)
+
+shoal_add_executable(shoal SOURCES src/shoal_main.cpp DEPS shoal_launcher)
+add_dependencies(shoal shoal-orchestrator shoal-testnode)

@@ -1,0 +1,158 @@
+#pragma once
+// The acoustic channel engine: modem frames and DAT pings between vehicles,
+// event-exact and deterministic. Pure core: no LCM, no clock, no files.
+//
+// What is modelled (REFERENCE.md, Acoustics; formulas in formulas.hpp):
+//  - Propagation: a frame leaves its modem at its transmit start t_s from the
+//    transmitter's position p_tx(t_s); its leading edge reaches a receiver at
+//    the exact intercept with the receiver's piecewise-linear trajectory
+//    (trajectory.hpp), and it has fully arrived one frame duration later
+//    (preamble + 8N/R). Nothing is quantized to the tick.
+//  - Range: beyond max_range_m (path length at the leading edge) the frame is
+//    not heard at all (no delivery, no interference).
+//  - Noise: SNR = SL - TL - NL - excess_loss; Eb/N0 = SNR + 10 log(B/R);
+//    Pb from the transmitter's modulation (Rayleigh or AWGN); the frame is lost
+//    when a counter-RNG uniform keyed by (seed, tx, rx, message id, send utime)
+//    falls below PER = 1 - (1 - Pb)^(8N).
+//  - Collisions: a frame occupies a receiver over [leading edge, full arrival].
+//    It survives overlapping frames only if its received level beats the power
+//    sum of all overlapping ones by capture_margin_db (for two frames: both are
+//    lost unless one dominates by the margin). Lost frames still interfere.
+//  - Half-duplex: a half-duplex modem hears nothing while it transmits.
+//  - Transmit queue: a modem sends one frame at a time; a request made while it
+//    is transmitting starts when the current frame ends (FIFO). A DAT reply
+//    whose slot finds the transducer busy is not sent.
+//  - DAT: Ping() sends an interrogation frame (DatParams::ping_duration_s) from
+//    the requester to the target. If the target decodes it, its transponder
+//    replies turnaround_s after the ping fully arrived, with a reply frame that
+//    occupies and collides like any frame. When the requester decodes the reply
+//    it gets a fix: range = c (t_rx - t_tx - known fixed delays) / 2, i.e. the
+//    mean of the two leg lengths, plus Gaussian noise, quantized to
+//    range_resolution_m; azimuth/elevation of the arrival direction (towards the
+//    target's position at reply time) in the requester's body frame FRD at the
+//    reply's leading-edge arrival (azimuth + starboard, elevation + down), plus
+//    noise. Otherwise a timeout fix (valid = false) at ping start + DatTimeoutS().
+//    Dropout is therefore range dependent through the PER of both legs and the
+//    hard range, and traffic dependent through collisions and half-duplex.
+//
+// Use, at every tick t (integer us): SetPose() for every modem, then Send() and
+// Ping() for what the controllers asked at t, then CollectUpTo(t). Frames sent
+// at t arrive strictly after t, so what CollectUpTo(T) returns depends only on
+// requests made before T and poses up to T. The result does not depend on the
+// call order within a tick (requests are sorted by sender, kind, id).
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "shoal/acoustics/params.hpp"
+#include "shoal/acoustics/trajectory.hpp"
+
+namespace shoal::acoustics {
+
+// A frame a controller asks its modem to send.
+struct Frame {
+  std::int32_t src_address{0};
+  std::int32_t dst_address{kBroadcastAddress};  // -1 = broadcast
+  std::int64_t message_id{0};                   // sender-unique id
+  std::vector<std::uint8_t> payload;
+};
+
+enum class SendStatus {
+  kAccepted,
+  kRejectedOversize,       // payload > max_frame_bytes of the sender's modem
+  kRejectedUnknownSource,  // no modem with that address
+};
+
+struct ReceivedMessage {
+  std::int32_t rx_address{0};
+  std::int32_t src_address{0};
+  std::int32_t dst_address{0};
+  std::int64_t message_id{0};
+  std::vector<std::uint8_t> payload;
+  std::int64_t send_utime{0};     // the request's tick, us
+  double tx_start_s{0.0};         // when the modem began transmitting (after any queueing), s
+  double arrival_s{0.0};          // exact full-arrival time, s
+  std::int64_t arrival_utime{0};  // ceil(arrival_s) in us, <= the collecting tick
+  double range_m{0.0};            // path length: receiver at leading edge to transmitter at send, m
+  double snr_db{0.0};
+};
+
+struct DatFix {
+  std::int32_t requester_address{0};
+  std::int32_t target_address{0};
+  std::int64_t ping_utime{0};     // the Ping() request tick, us
+  std::int64_t utime{0};          // reply fully arrived (valid) or timeout, us
+  bool valid{false};
+  double range_m{0.0};            // two-way range, noisy and quantized, m
+  double azimuth_rad{0.0};        // body FRD, + starboard, (-pi, pi]
+  double elevation_rad{0.0};      // body FRD, + down, [-pi/2, pi/2]
+};
+
+struct ReceiverDeliveries {
+  std::vector<ReceivedMessage> messages;  // in arrival order
+  std::vector<DatFix> dat_fixes;          // in time order
+};
+using Deliveries = std::map<std::int32_t, ReceiverDeliveries>;  // by receiver/requester address
+
+// Data-frame counters. Sender side: sent, bytes_sent, rejected. Receiver side
+// (one count per addressed receiver: the destination, or every other modem
+// for a broadcast): delivered and the loss causes, checked in this order.
+struct ModemStats {
+  std::uint64_t frames_sent{0};
+  std::uint64_t bytes_sent{0};
+  std::uint64_t rejected_oversize{0};
+  std::uint64_t delivered{0};
+  std::uint64_t lost_range{0};
+  std::uint64_t lost_half_duplex{0};
+  std::uint64_t lost_collision{0};
+  std::uint64_t lost_noise{0};
+  // DAT, counted at the requester (pings, fixes, timeouts) and the target (replies).
+  std::uint64_t dat_pings{0};
+  std::uint64_t dat_fixes{0};
+  std::uint64_t dat_timeouts{0};
+  std::uint64_t dat_replies{0};
+  std::uint64_t dat_replies_suppressed{0};  // transducer busy at the reply slot
+  ModemStats& operator+=(const ModemStats& o);
+};
+
+struct Stats {
+  ModemStats total;
+  std::map<std::int32_t, ModemStats> per_modem;
+};
+
+class Channel {
+ public:
+  // Throws std::invalid_argument on invalid params or duplicate addresses.
+  Channel(ChannelParams params, std::vector<ModemParams> modems, std::uint64_t seed);
+  ~Channel();
+  Channel(Channel&&) noexcept;
+  Channel& operator=(Channel&&) noexcept;
+
+  // Pose of a modem's vehicle at a tick; per modem the utimes must not decrease.
+  void SetPose(std::int32_t address, std::int64_t utime, const Pose& pose);
+  // Requests at tick utime (> the last collected tick).
+  SendStatus Send(std::int64_t utime, Frame frame);
+  SendStatus Ping(std::int64_t utime, std::int32_t src_address, std::int32_t target_address);
+  // Everything that fully arrived at or before utime and was not returned before.
+  // Every modem needs at least one pose; after its last pose a vehicle is held still.
+  Deliveries CollectUpTo(std::int64_t utime);
+
+  Stats stats() const;
+  // Earliest sim time at which something may next be delivered (conservative:
+  // the tick after the last collection while a wavefront is still travelling;
+  // INT64_MAX when the channel is idle).
+  std::int64_t NextEventUtime() const;
+  // Worst-case ping-to-reply time: ping + turnaround + reply durations +
+  // 2 max_range / c_min + timeout_margin_s.
+  double DatTimeoutS() const;
+
+  const ChannelParams& params() const;
+  const std::vector<ModemParams>& modems() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shoal::acoustics

@@ -1,0 +1,97 @@
+#pragma once
+// The message bus every node talks through: LCM channels mapped onto LCM
+// instances. Embedded mode: one memq:// instance for everything. Distributed
+// mode: one udpm multicast group, several ports, so that fan-out stays O(1)
+// per message (DESIGN.md, Scale): each process joins only the ports of the
+// channels it subscribes to, and udpm wakes only processes joined to a port.
+//
+//   port base+0  control:  SHOAL_GRANT, SHOAL_RUN_END, SHOAL_ABORT   (orchestrator -> all)
+//   port base+1  report:   SHOAL_JOIN, SHOAL_DONE, SHOAL_HEARTBEAT    (all -> orchestrator)
+//   port base+2+h          every other channel, h = FNV-1a of the channel's
+//                          prefix up to its first '.' modulo kHashedPorts, so a
+//                          vehicle's STATE/COMMAND/... share one port.
+//
+// A node never sees ports: it publishes and subscribes by channel name.
+#include <lcm/lcm-cpp.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace shoal::runtime {
+
+struct BusConfig {
+  bool embedded{false};                 // true: one memq:// instance
+  std::string group{"239.255.76.67"};   // udpm multicast group (IPv4)
+  int base_port{7667};                  // first port; uses base_port .. base_port+1+kHashedPorts
+  int ttl{0};                           // 0 = this host only; 1 = the LAN (multi-host)
+};
+
+inline constexpr int kHashedPorts = 61;
+
+// Port offset from base_port for a channel (pure; exposed for tests and the logger).
+int PortOffsetFor(std::string_view channel);
+
+class Bus {
+ public:
+  using RawHandler = std::function<void(const lcm::ReceiveBuffer&, const std::string& channel)>;
+
+  explicit Bus(BusConfig config);
+  ~Bus();
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  const BusConfig& config() const { return config_; }
+  // The LCM instance carrying `channel` (created on first use).
+  lcm::LCM& For(std::string_view channel);
+  // The LCM instance for a port offset (the logger joins ports explicitly).
+  lcm::LCM& ForOffset(int offset);
+  std::string UrlForOffset(int offset) const;
+
+  template <class Msg>
+  void Publish(const std::string& channel, const Msg& msg) {
+    For(channel).publish(channel, &msg);
+  }
+  void PublishRaw(const std::string& channel, const void* data, unsigned size) {
+    For(channel).publish(channel, data, size);
+  }
+
+  // Subscribe a decoded handler; messages that fail to decode are counted and dropped.
+  template <class Msg>
+  void Subscribe(const std::string& channel, std::function<void(const Msg&, const std::string&)> h) {
+    SubscribeRaw(channel, [h = std::move(h), this](const lcm::ReceiveBuffer& rb, const std::string& ch) {
+      Msg m;
+      if (m.decode(rb.data, 0, rb.data_size) < 0) {
+        ++decode_errors_;
+        return;
+      }
+      h(m, ch);
+    });
+  }
+  // `channel` may be an LCM regex (e.g. ".*") when `offset` names the port explicitly.
+  void SubscribeRaw(const std::string& channel, RawHandler h);
+  void SubscribeRawOnOffset(int offset, const std::string& channel_regex, RawHandler h);
+
+  // Waits up to timeout_ms for traffic on any instance and dispatches what is
+  // ready. Returns the number of instances that had traffic (0 on timeout).
+  int HandleOnce(int timeout_ms);
+
+  long decode_errors() const { return decode_errors_; }
+
+ private:
+  struct Instance;
+  Instance& InstanceFor(int offset);
+
+  BusConfig config_;
+  std::vector<std::unique_ptr<Instance>> instances_;  // indexed by offset (embedded: one)
+  std::vector<std::unique_ptr<RawHandler>> handlers_;
+  long decode_errors_{0};
+};
+
+// Sends one message to itself over udpm and waits for it: false when the
+// machine has no multicast route (the usual cause of a silent hang).
+bool UdpmSelfTest(const BusConfig& config, int timeout_ms, std::string* why);
+
+}  // namespace shoal::runtime

@@ -1,0 +1,49 @@
+#pragma once
+// What every node process's main() shares: the common flags (run id, name,
+// LCM bus) and the event loop. A main() parses flags and runs its node.
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/bus.hpp"
+#include "shoal/runtime/participant.hpp"
+
+namespace shoal::runtime {
+
+// --key value / --flag arguments; positional arguments kept in order.
+class Args {
+ public:
+  Args(int argc, char** argv, int first = 1);
+  bool Flag(const std::string& name) const;  // --name present
+  std::string Get(const std::string& name, const std::string& fallback = "") const;
+  bool Has(const std::string& name) const;
+  double GetDouble(const std::string& name, double fallback) const;  // throws std::invalid_argument naming the flag
+  long long GetInt(const std::string& name, long long fallback) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+  // Flags given but not in `known`: a clear error beats a silently ignored typo.
+  std::vector<std::string> Unknown(const std::vector<std::string>& known) const;
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::vector<std::string> positional_;
+};
+
+// --lcm-group G --lcm-port P --lcm-ttl T --embedded
+BusConfig BusConfigFromArgs(const Args& a);
+std::vector<std::string> BusFlagArgs(const BusConfig& c);  // the inverse, for the launcher
+inline const char* kBusFlagsHelp =
+    "  --lcm-group ADDR    udpm multicast group (default 239.255.76.67)\n"
+    "  --lcm-port N        first udpm port (default 7667; uses N .. N+62)\n"
+    "  --lcm-ttl N         multicast TTL: 0 this host, 1 the LAN (default 0)\n";
+
+std::vector<std::string> SplitList(const std::string& csv);
+
+// Runs the event loop until done() is true; poll(now) runs after every
+// dispatch and at least every idle_ms. Returns false if `orphan_after`
+// passes with no traffic at all (the orchestrator is gone).
+bool RunLoop(Bus& bus, const std::function<void(WallClock::time_point)>& poll,
+             const std::function<bool()>& done, std::chrono::milliseconds orphan_after,
+             int idle_ms = 2);
+
+}  // namespace shoal::runtime

@@ -1,0 +1,95 @@
+#pragma once
+// The participant side of the time protocol (DESIGN.md, Time and Reliability).
+//
+//   JOIN (repeated until the first grant)  ->  orchestrator
+//   GRANT(k: t0 -> t1)                     <-  orchestrator (re-sent until DONE(k))
+//   node works; inputs it lacks are re-requested after `resend_after`
+//   DONE(k, next_needed, state_hash)       ->  orchestrator
+//   a repeated GRANT(k) after DONE(k)       ->  the cached DONE(k) again
+//   HEARTBEAT while inside a window (names what it waits on)
+//
+// Handlers only record; the node's OnWindow runs from the handler of the
+// first GRANT(k) and may finish later (Finish) once its inputs arrived, so
+// no node ever blocks and any set of nodes can share one thread.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "shoal/runtime/bus.hpp"
+#include <shoal/grant_t.hpp>
+#include <shoal/done_t.hpp>
+
+namespace shoal::runtime {
+
+using WallClock = std::chrono::steady_clock;  // retransmission timers only, never sim logic
+
+struct Window {
+  std::int64_t index{-1};
+  std::int64_t t0_utime{0};
+  std::int64_t t1_utime{0};
+  bool final{false};
+};
+
+struct ProtocolTiming {
+  std::chrono::microseconds resend_after{20000};     // re-request / re-send after this silence
+  std::chrono::microseconds heartbeat_every{250000}; // liveness while inside a window
+  std::chrono::microseconds join_every{50000};       // JOIN repetition before the first grant
+};
+
+struct ParticipantStats {
+  std::int32_t resends_requested{0};
+  std::int32_t duplicates_dropped{0};
+  std::int32_t done_repeats{0};
+  std::int64_t windows{0};
+};
+
+class Participant {
+ public:
+  using WindowHandler = std::function<void(const Window&)>;
+  using EndHandler = std::function<void(bool aborted, const std::string& reason)>;
+
+  Participant(Bus& bus, std::string name, std::string kind, std::string run_id,
+              ProtocolTiming timing = {});
+
+  void OnWindow(WindowHandler h) { on_window_ = std::move(h); }
+  void OnEnd(EndHandler h) { on_end_ = std::move(h); }
+
+  // The node has finished the current window.
+  void Finish(std::int64_t next_needed_utime, std::uint64_t state_hash);
+  // What the node is waiting for (reported in heartbeats; "" = working).
+  void SetWaitingOn(std::string what) { waiting_on_ = std::move(what); }
+
+  // Timers: JOIN repetition, heartbeats. Call often (every loop turn).
+  void Poll(WallClock::time_point now);
+
+  const std::string& name() const { return name_; }
+  const std::string& run_id() const { return run_id_; }
+  bool ended() const { return ended_; }
+  bool in_window() const { return in_window_; }
+  const Window& window() const { return window_; }
+  ParticipantStats& stats() { return stats_; }
+  const ParticipantStats& stats() const { return stats_; }
+
+ private:
+  void HandleGrant(const shoal::grant_t& g);
+  void SendDone();
+
+  Bus& bus_;
+  std::string name_, kind_, run_id_;
+  ProtocolTiming timing_;
+  WindowHandler on_window_;
+  EndHandler on_end_;
+  Window window_;
+  bool in_window_{false};
+  bool ended_{false};
+  bool granted_once_{false};
+  shoal::done_t last_done_{};
+  bool have_done_{false};
+  std::string waiting_on_;
+  std::int64_t join_seq_{0}, hb_seq_{0};
+  WallClock::time_point next_join_{}, next_heartbeat_{};
+  ParticipantStats stats_;
+};
+
+}  // namespace shoal::runtime

@@ -1,0 +1,58 @@
+#pragma once
+// The scenario file's common part (DESIGN.md, Scenarios and runs). The loader
+// validates the top-level keys, timing, world and test participants; each
+// component validates its own section (vehicles, acoustics, environment,
+// faults, assertions) from `root` with the ConfigNode helpers.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/config.hpp"
+
+namespace shoal::runtime {
+
+// A protocol-test participant (kind "test"): its state after each window
+// depends only on its inputs (its peers' values at the same window start).
+struct TestParticipantSpec {
+  std::string name;
+  std::string host;                 // "" = the launching machine
+  std::vector<std::string> peers;   // whose TEST values it needs every window
+  std::int64_t work_us{0};          // busy work per window (wall us), to model load
+  std::int64_t stop_after_window{-1};  // >= 0: the process exits after this window (failure tests)
+};
+
+struct WorldSpec {
+  double origin_lat_deg{36.8};      // geodetic origin of the local NED frame, deg
+  double origin_lon_deg{-121.9};
+  double seabed_depth_m{200.0};     // flat seabed when no bathymetry is given, m
+  std::string ocean_data;           // path (relative to the scenario file) or ""
+  std::string bathymetry;           // tile index path or ""
+  double tile_radius_m{500.0};      // tiles held around each vehicle, m
+  double current_ned_mps[3]{0.0, 0.0, 0.0};  // uniform current when no ocean data, m/s
+};
+
+struct Scenario {
+  std::string file;                 // path as given
+  std::string dir;                  // directory of the file (relative paths resolve here)
+  std::string name;                 // scenario name (file stem by default)
+  std::uint64_t seed{1};
+  std::int64_t duration_utime{60'000'000};
+  std::int64_t window_utime{200'000};      // controller tick, us
+  std::int64_t max_window_utime{200'000};  // longest window when nothing needs a sync, us
+  std::int64_t substep_utime{20'000};      // physics substep, us
+  double hard_timeout_s{3.0};
+  double resend_ms{20.0};
+  std::string remote_shell{"ssh {host}"};  // template for starting nodes on other hosts
+  WorldSpec world;
+  std::vector<TestParticipantSpec> test_participants;
+  ConfigNode root{YAML::Node(), ""};
+
+  std::string Resolve(const std::string& relative) const;  // path relative to the scenario file
+};
+
+// Throws ConfigError naming file, line, key and reason.
+Scenario LoadScenario(const std::string& file);
+Scenario ParseScenario(const ConfigNode& root);
+
+}  // namespace shoal::runtime

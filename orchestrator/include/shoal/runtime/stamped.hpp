@@ -1,0 +1,123 @@
+#pragma once
+// Stamped streams: the reliability layer for per-window inputs.
+//
+// A stream is an LCM channel whose messages are keyed by sim time (utime);
+// each window needs a known set of (channel, utime) inputs, so a receiver
+// knows exactly what it lacks. The publisher keeps recent messages in a
+// StreamCache and answers "<channel>.RESEND" requests from it; the receiver
+// keeps them in an Inbox, drops duplicates, and re-requests what it still
+// lacks after a timeout (Inbox::Poll).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/bus.hpp"
+#include "shoal/runtime/participant.hpp"
+#include <shoal/resend_t.hpp>
+
+namespace shoal::runtime {
+
+inline std::string ResendChannel(const std::string& channel) { return channel + ".RESEND"; }
+
+// Publisher side: keeps the last `depth` messages of one channel, re-publishes on request.
+template <class Msg>
+class StreamCache {
+ public:
+  StreamCache(Bus& bus, std::string channel, std::string run_id, std::size_t depth = 64)
+      : bus_(bus), channel_(std::move(channel)), run_id_(std::move(run_id)), depth_(depth) {
+    bus_.Subscribe<shoal::resend_t>(ResendChannel(channel_),
+                                    [this](const shoal::resend_t& r, const std::string&) {
+                                      if (r.run_id != run_id_) return;
+                                      auto it = cache_.find(r.utime);
+                                      if (it != cache_.end()) {
+                                        ++resent_;
+                                        bus_.Publish(channel_, it->second);
+                                      }
+                                    });
+  }
+  void Publish(const Msg& m) {
+    cache_[m.utime] = m;
+    while (cache_.size() > depth_) cache_.erase(cache_.begin());
+    bus_.Publish(channel_, m);
+  }
+  const Msg* Find(std::int64_t utime) const {
+    auto it = cache_.find(utime);
+    return it == cache_.end() ? nullptr : &it->second;
+  }
+  const std::string& channel() const { return channel_; }
+  long resent() const { return resent_; }
+
+ private:
+  Bus& bus_;
+  std::string channel_, run_id_;
+  std::size_t depth_;
+  std::map<std::int64_t, Msg> cache_;
+  long resent_{0};
+};
+
+// Receiver side: messages of one channel by utime; duplicates dropped.
+template <class Msg>
+class Inbox {
+ public:
+  Inbox(Bus& bus, std::string channel, std::string run_id, ParticipantStats* stats,
+        std::function<void()> on_arrival = {}, ProtocolTiming timing = {})
+      : bus_(bus), channel_(std::move(channel)), run_id_(std::move(run_id)), stats_(stats),
+        on_arrival_(std::move(on_arrival)), timing_(timing) {
+    bus_.Subscribe<Msg>(channel_, [this](const Msg& m, const std::string&) {
+      if (m.run_id != run_id_) return;
+      if (m.utime < floor_utime_ || !held_.emplace(m.utime, m).second) {
+        if (stats_) ++stats_->duplicates_dropped;
+        return;
+      }
+      if (on_arrival_) on_arrival_();
+    });
+  }
+  // Declare that the node now needs the message stamped `utime` (starts the resend timer).
+  void Want(std::int64_t utime, WallClock::time_point now) {
+    wanted_ = utime;
+    wanting_ = true;
+    next_resend_ = now + timing_.resend_after;
+  }
+  const Msg* Get(std::int64_t utime) const {
+    auto it = held_.find(utime);
+    return it == held_.end() ? nullptr : &it->second;
+  }
+  bool Has(std::int64_t utime) const { return held_.count(utime) != 0; }
+  // Forget everything stamped before `utime` (and treat later copies as duplicates).
+  void DropBefore(std::int64_t utime) {
+    floor_utime_ = utime;
+    held_.erase(held_.begin(), held_.lower_bound(utime));
+  }
+  void Satisfied() { wanting_ = false; }
+  // Re-request what is wanted and still missing.
+  void Poll(WallClock::time_point now, const std::string& requester) {
+    if (!wanting_ || now < next_resend_) return;
+    if (Has(wanted_)) {
+      wanting_ = false;
+      return;
+    }
+    shoal::resend_t r{};
+    r.utime = wanted_;
+    r.run_id = run_id_;
+    r.sender = requester;
+    r.channel = channel_;
+    bus_.Publish(ResendChannel(channel_), r);
+    if (stats_) ++stats_->resends_requested;
+    next_resend_ = now + timing_.resend_after;
+  }
+  const std::string& channel() const { return channel_; }
+
+ private:
+  Bus& bus_;
+  std::string channel_, run_id_;
+  ParticipantStats* stats_;
+  std::function<void()> on_arrival_;
+  ProtocolTiming timing_;
+  std::map<std::int64_t, Msg> held_;
+  std::int64_t floor_utime_{INT64_MIN};
+  std::int64_t wanted_{0};
+  bool wanting_{false};
+  WallClock::time_point next_resend_{};
+};
+
+}  // namespace shoal::runtime

@@ -1,0 +1,38 @@
+#pragma once
+// A protocol-test participant: each window it publishes its value stamped t0
+// on TEST.<name>, waits for every peer's value stamped t0 (re-requesting
+// lost ones), and mixes them into its state. Its state after each window is
+// a pure function of the run seed and the window sequence, so two runs, or
+// an embedded and a distributed run, must log identical values.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/participant.hpp"
+#include "shoal/runtime/stamped.hpp"
+#include <shoal/test_value_t.hpp>
+
+namespace shoal::runtime {
+
+class TestNode {
+ public:
+  TestNode(Bus& bus, std::string name, std::string run_id, std::vector<std::string> peers,
+           std::uint64_t seed, std::int64_t work_us = 0, ProtocolTiming timing = {});
+
+  void Poll(WallClock::time_point now);
+  Participant& participant() { return participant_; }
+  std::uint64_t value() const { return value_; }
+
+ private:
+  void StartWindow(const Window& w);
+  void TryFinish();
+
+  Participant participant_;
+  std::uint64_t value_;
+  std::int64_t work_us_;
+  StreamCache<shoal::test_value_t> out_;
+  std::vector<std::unique_ptr<Inbox<shoal::test_value_t>>> peers_;
+  bool waiting_{false};
+};
+
+}  // namespace shoal::runtime

@@ -1,0 +1,24 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/bus.hpp"
+
+namespace shoal::launcher {
+
+// `shoal bench sync`: pure synchronization overhead. N participants that do
+// no work; the orchestrator grants, collects every DONE, grants the next.
+struct SyncBenchRow {
+  std::string mode;   // embedded / distributed
+  int participants{0};
+  long long windows{0};
+  double windows_per_s{0};
+  double us_per_window{0};
+};
+
+SyncBenchRow BenchSync(bool embedded, int participants, long long windows, const runtime::BusConfig& bus,
+                       const std::string& bin_dir);
+
+int BenchMain(int argc, char** argv, const std::string& bin_dir);
+
+}  // namespace shoal::launcher

@@ -1,0 +1,56 @@
+#pragma once
+// How the launcher composes a run: every node of a scenario is a NodeSpec
+// that can be started as its own process (distributed) or built in-process
+// on the shared memq bus (embedded). Each component contributes the specs
+// of its nodes; adding a node kind is one more function here.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/bus.hpp"
+#include "shoal/runtime/participant.hpp"
+#include "shoal/runtime/scenario.hpp"
+
+namespace shoal::launcher {
+
+struct RunContext {
+  std::string run_id;
+  std::string bin_dir;        // where the node executables are
+  std::string out_dir;        // run directory (node logs go here)
+  runtime::BusConfig bus;
+  runtime::ProtocolTiming timing;
+  std::uint64_t seed{1};
+};
+
+// An in-process node: polled by the launcher's loop.
+class EmbeddedNode {
+ public:
+  virtual ~EmbeddedNode() = default;
+  virtual void Poll(runtime::WallClock::time_point now) = 0;
+  virtual bool ended() const = 0;
+};
+
+struct NodeSpec {
+  std::string name;            // unique in the run
+  std::string kind;            // "test", "vehicle", "controller", "environment", "acoustics"
+  bool participant{true};      // takes part in the time protocol (controllers do not)
+  std::string host;            // "" = this machine
+  std::vector<std::string> argv;  // distributed: executable (relative to bin_dir) and arguments
+  std::function<std::unique_ptr<EmbeddedNode>(runtime::Bus&)> make;  // embedded
+};
+
+using NodeSpecBuilder = std::function<std::vector<NodeSpec>(const runtime::Scenario&, const RunContext&)>;
+
+// The registry of builders, in start order (servers before clients).
+std::vector<NodeSpecBuilder>& NodeBuilders();
+std::vector<NodeSpec> BuildNodeSpecs(const runtime::Scenario& s, const RunContext& ctx);
+
+// Validators of component sections ("vehicles", "acoustics", ...): throw ConfigError.
+using SectionValidator = std::function<void(const runtime::Scenario&)>;
+std::vector<SectionValidator>& SectionValidators();
+
+// The protocol-test participants of a scenario (kind "test").
+std::vector<NodeSpec> TestNodeSpecs(const runtime::Scenario& s, const RunContext& ctx);
+
+}  // namespace shoal::launcher

@@ -1,0 +1,28 @@
+#pragma once
+// Records every message of a run into an LCM log file (the format
+// lcm-logplayer and lcm-spy read). Distributed: joins every port of the
+// bus, so the log holds all traffic although no single process sees it all.
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "shoal/runtime/bus.hpp"
+
+namespace shoal::launcher {
+
+class Recorder {
+ public:
+  Recorder(runtime::Bus& bus, const std::string& path);
+  long events() const { return events_; }
+  std::int64_t last_grant_t0_utime() const { return last_grant_t0_; }
+  void Flush();
+
+ private:
+  std::unique_ptr<lcm::LogFile> log_;
+  long events_{0};
+  std::int64_t last_grant_t0_{0};
+};
+
+}  // namespace shoal::launcher

@@ -1,0 +1,44 @@
+#pragma once
+// `shoal run`: starts (or composes) the nodes of a scenario, the orchestrator
+// and the recorder; writes DIR/log.lcm, DIR/summary.json and node logs.
+#include <string>
+
+#include "shoal/launcher/nodes.hpp"
+#include "shoal/runtime/scenario.hpp"
+
+namespace shoal::launcher {
+
+struct RunOptions {
+  bool embedded{false};
+  std::string out_dir;         // "" = runs/<scenario>-<UTC stamp>
+  double rtf{0.0};             // 0 = max
+  bool seed_given{false};
+  std::uint64_t seed{1};
+  runtime::BusConfig bus;
+  bool quiet{false};
+  bool log{true};              // record log.lcm
+};
+
+struct RunResult {
+  int exit_code{0};            // 0 ok, 1 assertion failed, 4 aborted
+  std::string out_dir;
+  std::string status;          // complete / aborted
+  std::string abort_reason;
+  double sim_s{0}, wall_s{0}, rtf{0};
+  long long windows{0};
+  std::string summary_json;
+};
+
+// Exit codes of the shoal CLI.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitAssertion = 1;
+inline constexpr int kExitUsage = 2;      // bad arguments or bad input files
+inline constexpr int kExitEnvironment = 3;  // machine problem (no multicast route, missing binary)
+inline constexpr int kExitAborted = 4;    // the run aborted (participant silent or failed)
+
+RunResult Run(const runtime::Scenario& scenario, const RunOptions& options, const std::string& bin_dir);
+
+// The paragraph `shoal run` prints when udpm cannot reach itself.
+std::string NoMulticastHelp(const std::string& why);
+
+}  // namespace shoal::launcher

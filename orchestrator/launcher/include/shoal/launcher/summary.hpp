@@ -1,0 +1,63 @@
+#pragma once
+// summary.json: the run's outcome in one JSON object that other tools read.
+// Components add their sections (vehicles' final states, mission events,
+// acoustic statistics, assertion results) by reading the run log, so the
+// summary is the same whether the run was embedded or distributed.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/json.hpp"
+#include "shoal/runtime/scenario.hpp"
+
+namespace shoal::launcher {
+
+struct ChildExit {
+  std::string name;
+  int exit_code{0};
+  int signal{0};
+};
+
+struct SummaryInput {
+  const runtime::Scenario& scenario;
+  std::string mode;
+  std::uint64_t seed{1};
+  std::string run_id;
+  std::string orchestrator_json;  // the orchestrator's report (raw JSON)
+  std::string log_path;
+  double wall_s{0};
+  std::vector<ChildExit> exits;
+};
+
+struct AssertionResult {
+  std::string name;
+  bool passed{false};
+  std::string detail;
+};
+
+// A contributor adds one top-level key and may add assertion results.
+struct SummarySection {
+  std::string key;
+  std::string json;  // raw JSON value
+  std::vector<AssertionResult> assertions;
+};
+using SummaryContributor = std::function<std::vector<SummarySection>(const SummaryInput&)>;
+std::vector<SummaryContributor>& SummaryContributors();
+
+struct Summary {
+  std::string json;
+  std::string status;
+  std::string abort_reason;
+  double sim_s{0}, wall_s{0}, rtf{0};
+  long long windows{0};
+  int assertions_failed{0};
+  std::vector<AssertionResult> assertions;
+};
+
+Summary BuildSummary(const SummaryInput& in);
+
+// Top-level scalar fields of a flat-enough JSON object (the orchestrator's report).
+std::string JsonStringField(const std::string& json, const std::string& key);
+double JsonNumberField(const std::string& json, const std::string& key, double fallback);
+
+}  // namespace shoal::launcher

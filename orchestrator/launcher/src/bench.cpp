@@ -1,0 +1,141 @@
+#include "shoal/launcher/bench.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "shoal/launcher/run.hpp"
+#include "shoal/orchestrator/orchestrator.hpp"
+#include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/test_node.hpp"
+
+extern char** environ;
+
+namespace shoal::launcher {
+using runtime::WallClock;
+
+namespace {
+const char* kBenchUsage =
+    "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|distributed|both]\n"
+    "                        [--json]\n"
+    "Pure synchronization overhead: N participants that do no work; one window is\n"
+    "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
+    "Distributed mode needs udpm multicast (see `shoal run --help`).\n"
+    "Other benchmarks: build/bench/shoal_bench_* (Google Benchmark); `shoal bench mission`.\n";
+
+pid_t SpawnQuiet(const std::vector<std::string>& argv) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  std::vector<char*> c;
+  for (const auto& a : argv) c.push_back(const_cast<char*>(a.c_str()));
+  c.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, c[0], &fa, nullptr, c.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+}  // namespace
+
+SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::BusConfig& bus_config,
+                       const std::string& bin_dir) {
+  runtime::BusConfig bc = bus_config;
+  bc.embedded = embedded;
+  runtime::Bus bus(bc);
+  const std::string run_id = "bench-sync-" + std::to_string(::getpid()) + "-" + std::to_string(n);
+  orchestrator::OrchestratorParams p;
+  p.run_id = run_id;
+  for (int i = 0; i < n; ++i) p.participants.push_back("p" + std::to_string(i));
+  p.max_window_utime = 200'000;
+  p.duration_utime = windows * p.max_window_utime;
+  orchestrator::Orchestrator orch(bus, p);
+  std::vector<std::unique_ptr<runtime::TestNode>> nodes;
+  std::vector<pid_t> pids;
+  if (embedded) {
+    for (const auto& name : p.participants) {
+      nodes.push_back(std::make_unique<runtime::TestNode>(bus, name, run_id, std::vector<std::string>{}, 1));
+    }
+  } else {
+    for (const auto& name : p.participants) {
+      std::vector<std::string> argv = {bin_dir + "/shoal-testnode", "--run-id", run_id, "--name", name};
+      for (const auto& a : runtime::BusFlagArgs(bc)) argv.push_back(a);
+      pids.push_back(SpawnQuiet(argv));
+    }
+  }
+  runtime::RunLoop(
+      bus,
+      [&](WallClock::time_point now) {
+        for (auto& nd : nodes) nd->Poll(now);
+        orch.Poll(now);
+      },
+      [&] { return orch.finished(); }, std::chrono::seconds(30), embedded ? 0 : 2);
+  for (int i = 0; i < 8 && bus.HandleOnce(embedded ? 0 : 20) > 0; ++i) {
+  }
+  for (pid_t pid : pids) {
+    int st = 0;
+    for (int i = 0; i < 200 && ::waitpid(pid, &st, WNOHANG) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &st, WNOHANG);
+  }
+  SyncBenchRow r;
+  r.mode = embedded ? "embedded" : "distributed";
+  r.participants = n;
+  r.windows = orch.windows();
+  const double wall = orch.wall_s();
+  r.windows_per_s = wall > 0 ? static_cast<double>(r.windows) / wall : 0;
+  r.us_per_window = r.windows > 0 ? wall * 1e6 / static_cast<double>(r.windows) : 0;
+  if (orch.status() != orchestrator::RunStatus::kComplete) {
+    throw std::runtime_error("sync bench (" + r.mode + ", N=" + std::to_string(n) + ") did not complete: " +
+                             orch.abort_reason());
+  }
+  return r;
+}
+
+int BenchMain(int argc, char** argv, const std::string& bin_dir) {
+  runtime::Args a(argc, argv, 2);
+  if (a.Flag("help") || a.positional().empty()) {
+    std::cout << kBenchUsage;
+    return a.Flag("help") ? 0 : kExitUsage;
+  }
+  const std::string what = a.positional().front();
+  if (what != "sync") {
+    std::cerr << "shoal bench: unknown benchmark '" << what << "'\n" << kBenchUsage;
+    return kExitUsage;
+  }
+  std::vector<int> ns;
+  for (const auto& s : runtime::SplitList(a.Get("participants", "1,2,4,8,16"))) ns.push_back(std::stoi(s));
+  const long long windows = a.GetInt("windows", 5000);
+  const std::string mode = a.Get("mode", "both");
+  const auto bus = runtime::BusConfigFromArgs(a);
+  std::vector<bool> modes;
+  if (mode == "embedded" || mode == "both") modes.push_back(true);
+  if (mode == "distributed" || mode == "both") {
+    std::string why;
+    if (!runtime::UdpmSelfTest(bus, 500, &why)) {
+      std::cerr << NoMulticastHelp(why);
+      if (mode == "distributed") return kExitEnvironment;
+    } else {
+      modes.push_back(false);
+    }
+  }
+  const unsigned cores = std::thread::hardware_concurrency();
+  std::printf("shoal bench sync: %lld windows per row, %u cores\n", windows, cores);
+  std::printf("%-12s %12s %14s %14s\n", "mode", "participants", "windows/s", "us/window");
+  for (bool emb : modes) {
+    for (int n : ns) {
+      const auto r = BenchSync(emb, n, emb ? windows * 10 : windows, bus, bin_dir);
+      std::printf("%-12s %12d %14.0f %14.2f\n", r.mode.c_str(), r.participants, r.windows_per_s, r.us_per_window);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
+}  // namespace shoal::launcher

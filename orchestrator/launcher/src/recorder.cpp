@@ -1,0 +1,37 @@
+#include "shoal/launcher/recorder.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+#include <shoal/grant_t.hpp>
+
+namespace shoal::launcher {
+
+Recorder::Recorder(runtime::Bus& bus, const std::string& path)
+    : log_(std::make_unique<lcm::LogFile>(path, "w")) {
+  if (!log_->good()) throw std::runtime_error("cannot write the run log " + path);
+  auto write = [this](const lcm::ReceiveBuffer& rb, const std::string& channel) {
+    lcm::LogEvent ev{};
+    ev.eventnum = events_;
+    ev.timestamp = std::chrono::duration_cast<std::chrono::microseconds>(
+                       std::chrono::system_clock::now().time_since_epoch()).count();
+    ev.channel = channel;
+    ev.datalen = static_cast<std::int32_t>(rb.data_size);
+    ev.data = rb.data;
+    log_->writeEvent(&ev);
+    ++events_;
+    if (channel == "SHOAL_GRANT") {
+      shoal::grant_t g;
+      if (g.decode(rb.data, 0, rb.data_size) >= 0) last_grant_t0_ = g.t0_utime;
+    }
+  };
+  if (bus.config().embedded) {
+    bus.SubscribeRawOnOffset(0, ".*", write);
+  } else {
+    for (int off = 0; off < 2 + runtime::kHashedPorts; ++off) bus.SubscribeRawOnOffset(off, ".*", write);
+  }
+}
+
+void Recorder::Flush() { std::fflush(log_->getFilePtr()); }
+
+}  // namespace shoal::launcher

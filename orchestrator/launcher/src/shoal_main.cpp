@@ -1,0 +1,171 @@
+// shoal: the front door. Subcommands: run, bench, replay, report (and those
+// that components add: openloop, tiles, regress).
+#include <unistd.h>
+
+#include <climits>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "shoal/launcher/bench.hpp"
+#include "shoal/launcher/cli.hpp"
+#include "shoal/launcher/run.hpp"
+#include "shoal/runtime/node_main.hpp"
+
+namespace {
+using namespace shoal;
+
+std::string BinDir() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  buf[n] = 0;
+  return std::filesystem::path(buf).parent_path().string();
+}
+
+const char* kUsage =
+    "usage: shoal COMMAND [options]   (shoal COMMAND --help for each)\n"
+    "Shoal: a distributed, faster-than-real-time co-simulator for AUV fleets.\n"
+    "commands:\n"
+    "  run SCENARIO       run a scenario; writes runs/<scenario>-<stamp>/\n"
+    "  regress [SCEN...]  run scenarios as regression tests (JUnit XML)\n"
+    "  bench WHAT         benchmarks: sync, mission\n"
+    "  replay RUN|LOG     play a run's log.lcm back onto LCM (lcm-logplayer)\n"
+    "  report RUN         print a run's summary\n"
+    "  openloop ...       drive one vehicle model open loop from a command CSV\n"
+    "  tiles build ...    cut a DEM into bathymetry tiles\n"
+    "exit codes: 0 ok, 1 an assertion failed, 2 bad arguments or input,\n"
+    "            3 machine problem (no multicast route, missing tool), 4 run aborted\n";
+
+const char* kRunUsage =
+    "usage: shoal run SCENARIO [--embedded] [--out DIR] [--rtf X|max] [--seed N] [--quiet]\n"
+    "Runs SCENARIO (YAML). Distributed (default): one process per node over udpm\n"
+    "multicast; --embedded: every node in this process over memq://, same results.\n"
+    "  --out DIR     run directory (default runs/<scenario>-<UTC stamp>)\n"
+    "  --rtf X       pace at X sim seconds per wall second (default max)\n"
+    "  --seed N      override the scenario's seed\n"
+    "  --no-log      do not record log.lcm\n"
+    "Writes DIR/log.lcm (lcm-logplayer, lcm-spy), DIR/summary.json, DIR/<node>.log.\n";
+
+int RunMain(int argc, char** argv) {
+  runtime::Args a(argc, argv, 2);
+  if (a.Flag("help")) {
+    std::cout << kRunUsage << runtime::kBusFlagsHelp;
+    return 0;
+  }
+  const auto unknown = a.Unknown({"embedded", "out", "rtf", "seed", "quiet", "no-log", "lcm-group", "lcm-port", "lcm-ttl"});
+  if (!unknown.empty() || a.positional().size() != 1) {
+    std::cerr << "shoal run: " << (unknown.empty() ? "give exactly one SCENARIO" : "unknown option " + unknown.front())
+              << "\n" << kRunUsage;
+    return launcher::kExitUsage;
+  }
+  launcher::RunOptions o;
+  try {
+    o.embedded = a.Flag("embedded");
+    o.out_dir = a.Get("out");
+    const std::string rtf = a.Get("rtf", "max");
+    o.rtf = rtf == "max" ? 0.0 : a.GetDouble("rtf", 0.0);
+    if (o.rtf < 0) throw std::invalid_argument("--rtf must be positive or max");
+    if (a.Has("seed")) {
+      o.seed_given = true;
+      o.seed = static_cast<std::uint64_t>(a.GetInt("seed", 1));
+    }
+    o.quiet = a.Flag("quiet");
+    o.log = !a.Flag("no-log");
+    o.bus = runtime::BusConfigFromArgs(a);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "shoal run: " << e.what() << "\n";
+    return launcher::kExitUsage;
+  }
+  runtime::Scenario s;
+  try {
+    s = runtime::LoadScenario(a.positional().front());
+  } catch (const runtime::ConfigError& e) {
+    std::cerr << "shoal run: " << e.what() << "\n";
+    return launcher::kExitUsage;
+  }
+  try {
+    const auto r = launcher::Run(s, o, BinDir());
+    if (r.status == "no-multicast") {
+      std::cerr << r.abort_reason;
+      return r.exit_code;
+    }
+    launcher::PrintRunReport(std::cout, r);
+    return r.exit_code;
+  } catch (const runtime::ConfigError& e) {
+    std::cerr << "shoal run: " << e.what() << "\n";
+    return launcher::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "shoal run: " << e.what() << "\n";
+    return launcher::kExitEnvironment;
+  }
+}
+
+int ReplayMain(int argc, char** argv) {
+  runtime::Args a(argc, argv, 2);
+  if (a.Flag("help") || a.positional().size() != 1) {
+    std::cout << "usage: shoal replay RUN_DIR|LOG [--speed X] [--lcm-url URL]\n"
+                 "Plays a run's log.lcm onto LCM with lcm-logplayer (viewers, lcm-spy, or a\n"
+                 "controller under test can listen). Default speed 1 (recorded wall pacing).\n";
+    return a.Flag("help") ? 0 : launcher::kExitUsage;
+  }
+  std::string log = a.positional().front();
+  if (std::filesystem::is_directory(log)) log += "/log.lcm";
+  if (!std::filesystem::exists(log)) {
+    std::cerr << "shoal replay: no log at " << log << "\n";
+    return launcher::kExitUsage;
+  }
+  std::vector<std::string> args = {"lcm-logplayer", "-s", a.Get("speed", "1")};
+  if (a.Has("lcm-url")) {
+    args.push_back("-l");
+    args.push_back(a.Get("lcm-url"));
+  }
+  args.push_back(log);
+  std::vector<char*> c;
+  for (auto& s : args) c.push_back(s.data());
+  c.push_back(nullptr);
+  ::execvp(c[0], c.data());
+  std::cerr << "shoal replay: cannot run lcm-logplayer (" << std::strerror(errno) << "); install liblcm-bin\n";
+  return launcher::kExitEnvironment;
+}
+
+int ReportMain(int argc, char** argv) {
+  runtime::Args a(argc, argv, 2);
+  if (a.Flag("help") || a.positional().size() != 1) {
+    std::cout << "usage: shoal report RUN_DIR\nPrints the run's summary.json.\n";
+    return a.Flag("help") ? 0 : launcher::kExitUsage;
+  }
+  std::ifstream in(a.positional().front() + "/summary.json");
+  if (!in) {
+    std::cerr << "shoal report: no summary.json in " << a.positional().front() << "\n";
+    return launcher::kExitUsage;
+  }
+  std::cout << in.rdbuf();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::cout << kUsage;
+    return argc < 2 ? launcher::kExitUsage : 0;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "run") return RunMain(argc, argv);
+    if (cmd == "bench") return launcher::BenchMain(argc, argv, BinDir());
+    if (cmd == "replay") return ReplayMain(argc, argv);
+    if (cmd == "report") return ReportMain(argc, argv);
+    for (const auto& [name, fn] : launcher::ExtraCommands()) {
+      if (cmd == name) return fn(argc - 1, argv + 1);
+    }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "shoal " << cmd << ": " << e.what() << "\n";
+    return launcher::kExitUsage;
+  }
+  std::cerr << "shoal: unknown command '" << cmd << "'\n" << kUsage;
+  return launcher::kExitUsage;
+}

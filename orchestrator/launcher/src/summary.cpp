@@ -1,0 +1,92 @@
+#include "shoal/launcher/summary.hpp"
+
+#include <regex>
+
+namespace shoal::launcher {
+
+std::vector<SummaryContributor>& SummaryContributors() {
+  static std::vector<SummaryContributor> c;
+  return c;
+}
+
+// The orchestrator's report writes its scalar fields before any nested
+// object, so the first match of a key is the top-level one.
+std::string JsonStringField(const std::string& json, const std::string& key) {
+  std::smatch m;
+  const std::regex re("\"" + key + "\":\"((?:[^\"\\\\]|\\\\.)*)\"");
+  if (std::regex_search(json, m, re)) return m[1].str();
+  return "";
+}
+
+double JsonNumberField(const std::string& json, const std::string& key, double fallback) {
+  std::smatch m;
+  const std::regex re("\"" + key + "\":(-?[0-9.eE+-]+)");
+  if (std::regex_search(json, m, re)) return std::stod(m[1].str());
+  return fallback;
+}
+
+Summary BuildSummary(const SummaryInput& in) {
+  using runtime::Json;
+  Summary s;
+  s.status = JsonStringField(in.orchestrator_json, "status");
+  if (s.status.empty()) s.status = "aborted";
+  s.abort_reason = JsonStringField(in.orchestrator_json, "abort_reason");
+  s.sim_s = JsonNumberField(in.orchestrator_json, "sim_s", 0.0);
+  s.windows = static_cast<long long>(JsonNumberField(in.orchestrator_json, "windows", 0.0));
+  s.wall_s = in.wall_s;
+  const double run_wall = JsonNumberField(in.orchestrator_json, "wall_s", in.wall_s);
+  s.rtf = run_wall > 0 ? s.sim_s / run_wall : 0.0;
+
+  std::vector<SummarySection> sections;
+  if (s.status == "complete" || s.status == "aborted") {
+    for (const auto& c : SummaryContributors()) {
+      auto more = c(in);
+      sections.insert(sections.end(), more.begin(), more.end());
+    }
+  }
+  for (const auto& sec : sections) {
+    for (const auto& a : sec.assertions) {
+      s.assertions.push_back(a);
+      if (!a.passed) ++s.assertions_failed;
+    }
+  }
+
+  Json j = Json::Object();
+  j.Key("scenario").Str(in.scenario.name);
+  j.Key("scenario_file").Str(in.scenario.file);
+  j.Key("run_id").Str(in.run_id);
+  j.Key("mode").Str(in.mode);
+  j.Key("seed").UInt(in.seed);
+  j.Key("status").Str(s.status);
+  j.Key("abort_reason").Str(s.abort_reason);
+  j.Key("sim_s").Num(s.sim_s);
+  j.Key("wall_s").Num(s.wall_s);
+  j.Key("run_wall_s").Num(run_wall);
+  j.Key("rtf").Num(s.rtf);
+  j.Key("windows").Int(s.windows);
+  j.Key("log").Str("log.lcm");
+  j.Key("sync").Raw(in.orchestrator_json);
+  Json exits = Json::Object();
+  for (const auto& e : in.exits) {
+    Json x = Json::Object();
+    x.Key("exit_code").Int(e.exit_code);
+    x.Key("signal").Int(e.signal);
+    exits.Key(e.name).Add(x);
+  }
+  j.Key("processes").Add(exits);
+  for (const auto& sec : sections) j.Key(sec.key).Raw(sec.json);
+  Json asserts = Json::Array();
+  for (const auto& a : s.assertions) {
+    Json x = Json::Object();
+    x.Key("name").Str(a.name);
+    x.Key("passed").Bool(a.passed);
+    x.Key("detail").Str(a.detail);
+    asserts.Add(x);
+  }
+  j.Key("assertions").Add(asserts);
+  j.Key("assertions_failed").Int(s.assertions_failed);
+  s.json = j.str();
+  return s;
+}
+
+}  // namespace shoal::launcher

@@ -1,0 +1,126 @@
+#include "shoal/runtime/bus.hpp"
+
+#include <poll.h>
+
+#include <stdexcept>
+
+namespace shoal::runtime {
+namespace {
+
+std::uint64_t Fnv1a(std::string_view s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (char c : s) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void Trampoline(const lcm::ReceiveBuffer* rb, const std::string& channel, Bus::RawHandler* h) {
+  (*h)(*rb, channel);
+}
+
+}  // namespace
+
+int PortOffsetFor(std::string_view channel) {
+  if (channel == "SHOAL_GRANT" || channel == "SHOAL_RUN_END" || channel == "SHOAL_ABORT") return 0;
+  if (channel == "SHOAL_JOIN" || channel == "SHOAL_DONE" || channel == "SHOAL_HEARTBEAT") return 1;
+  const auto dot = channel.find('.');
+  const std::string_view prefix = dot == std::string_view::npos ? channel : channel.substr(0, dot);
+  return 2 + static_cast<int>(Fnv1a(prefix) % kHashedPorts);
+}
+
+struct Bus::Instance {
+  std::unique_ptr<lcm::LCM> lcm;
+  int fd{-1};
+};
+
+Bus::Bus(BusConfig config) : config_(std::move(config)) {
+  instances_.resize(config_.embedded ? 1 : static_cast<std::size_t>(2 + kHashedPorts));
+}
+
+Bus::~Bus() = default;
+
+std::string Bus::UrlForOffset(int offset) const {
+  if (config_.embedded) return "memq://";
+  return "udpm://" + config_.group + ":" + std::to_string(config_.base_port + offset) +
+         "?ttl=" + std::to_string(config_.ttl);
+}
+
+Bus::Instance& Bus::InstanceFor(int offset) {
+  const std::size_t i = config_.embedded ? 0 : static_cast<std::size_t>(offset);
+  auto& slot = instances_.at(i);
+  if (!slot) {
+    slot = std::make_unique<Instance>();
+    slot->lcm = std::make_unique<lcm::LCM>(UrlForOffset(offset));
+    if (!slot->lcm->good()) {
+      throw std::runtime_error("cannot open LCM at " + UrlForOffset(offset));
+    }
+  }
+  return *slot;
+}
+
+lcm::LCM& Bus::For(std::string_view channel) { return *InstanceFor(PortOffsetFor(channel)).lcm; }
+lcm::LCM& Bus::ForOffset(int offset) { return *InstanceFor(offset).lcm; }
+
+void Bus::SubscribeRaw(const std::string& channel, RawHandler h) {
+  SubscribeRawOnOffset(PortOffsetFor(channel), channel, std::move(h));
+}
+
+void Bus::SubscribeRawOnOffset(int offset, const std::string& channel_regex, RawHandler h) {
+  auto& inst = InstanceFor(offset);
+  handlers_.push_back(std::make_unique<RawHandler>(std::move(h)));
+  inst.lcm->subscribeFunction(channel_regex, &Trampoline, handlers_.back().get());
+  inst.fd = inst.lcm->getFileno();  // valid once something is subscribed
+}
+
+int Bus::HandleOnce(int timeout_ms) {
+  pollfd fds[2 + kHashedPorts];
+  Instance* owners[2 + kHashedPorts];
+  nfds_t n = 0;
+  for (auto& inst : instances_) {
+    if (inst && inst->fd >= 0) {
+      fds[n] = {inst->fd, POLLIN, 0};
+      owners[n] = inst.get();
+      ++n;
+    }
+  }
+  if (n == 0) {
+    if (timeout_ms > 0) ::poll(nullptr, 0, timeout_ms);
+    return 0;
+  }
+  const int ready = ::poll(fds, n, timeout_ms);
+  if (ready <= 0) return 0;
+  int handled = 0;
+  for (nfds_t i = 0; i < n; ++i) {
+    if (fds[i].revents & POLLIN) {
+      owners[i]->lcm->handle();
+      ++handled;
+    }
+  }
+  return handled;
+}
+
+bool UdpmSelfTest(const BusConfig& config, int timeout_ms, std::string* why) {
+  BusConfig c = config;
+  c.embedded = false;
+  try {
+    Bus bus(c);
+    bool got = false;
+    const std::string ch = "SHOAL_PREFLIGHT";
+    bus.SubscribeRaw(ch, [&](const lcm::ReceiveBuffer&, const std::string&) { got = true; });
+    const char ping[4] = {'p', 'i', 'n', 'g'};
+    if (bus.For(ch).publish(ch, ping, sizeof ping) != 0) {
+      if (why) *why = "publishing to " + bus.UrlForOffset(PortOffsetFor(ch)) + " failed";
+      return false;
+    }
+    for (int waited = 0; !got && waited < timeout_ms; waited += 10) bus.HandleOnce(10);
+    if (!got && why) *why = "a message sent to " + bus.UrlForOffset(PortOffsetFor(ch)) + " never came back";
+    return got;
+  } catch (const std::exception& e) {
+    if (why) *why = e.what();
+    return false;
+  }
+}
+
+}  // namespace shoal::runtime

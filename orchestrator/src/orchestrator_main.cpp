@@ -1,0 +1,69 @@
+// shoal-orchestrator: owns the sim clock of one run. Started by `shoal run`
+// in distributed mode; usable by hand for custom set-ups.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "shoal/orchestrator/orchestrator.hpp"
+#include "shoal/orchestrator/report.hpp"
+#include "shoal/runtime/node_main.hpp"
+
+namespace {
+const char* kUsage =
+    "usage: shoal-orchestrator --run-id ID --participants A,B,... --duration-s S [options]\n"
+    "Grants synchronized step windows to the named participants over LCM and\n"
+    "ends the run at the duration, or early when a participant is silent.\n"
+    "  --max-window-s S     longest window (default 0.2)\n"
+    "  --rtf X|max          pacing: sim seconds per wall second (default max)\n"
+    "  --hard-timeout-s S   silence that aborts the run (default 3)\n"
+    "  --resend-ms MS       grant retransmission interval (default 20)\n"
+    "  --join-timeout-s S   all participants must join within this (default 10)\n"
+    "  --report FILE        write the run's statistics as JSON\n"
+    "exit codes: 0 complete, 4 aborted, 2 bad arguments\n";
+}
+
+int main(int argc, char** argv) {
+  using namespace shoal;
+  try {
+    runtime::Args a(argc, argv);
+    if (a.Flag("help")) {
+      std::cout << kUsage << runtime::kBusFlagsHelp;
+      return 0;
+    }
+    const auto unknown = a.Unknown({"run-id", "participants", "duration-s", "max-window-s", "rtf", "hard-timeout-s",
+                                    "resend-ms", "join-timeout-s", "report", "lcm-group", "lcm-port", "lcm-ttl"});
+    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
+    orchestrator::OrchestratorParams p;
+    p.run_id = a.Get("run-id");
+    p.participants = runtime::SplitList(a.Get("participants"));
+    if (p.run_id.empty() || p.participants.empty() || !a.Has("duration-s")) {
+      throw std::invalid_argument("--run-id, --participants and --duration-s are required");
+    }
+    p.duration_utime = static_cast<std::int64_t>(a.GetDouble("duration-s", 0) * 1e6);
+    p.max_window_utime = static_cast<std::int64_t>(a.GetDouble("max-window-s", 0.2) * 1e6);
+    const std::string rtf = a.Get("rtf", "max");
+    p.rtf = rtf == "max" ? 0.0 : a.GetDouble("rtf", 0.0);
+    p.hard_timeout = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("hard-timeout-s", 3.0) * 1e6));
+    p.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", 20.0) * 1e3));
+    p.join_timeout = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("join-timeout-s", 10.0) * 1e6));
+    runtime::Bus bus(runtime::BusConfigFromArgs(a));
+    orchestrator::Orchestrator orch(bus, p);
+    runtime::RunLoop(
+        bus, [&](auto now) { orch.Poll(now); }, [&] { return orch.finished(); }, std::chrono::hours(24));
+    if (a.Has("report")) {
+      std::ofstream out(a.Get("report"));
+      out << orchestrator::OrchestratorJson(orch) << "\n";
+    }
+    if (orch.status() == orchestrator::RunStatus::kAborted) {
+      std::cerr << "shoal-orchestrator: run aborted: " << orch.abort_reason() << "\n";
+      return 4;
+    }
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "shoal-orchestrator: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "shoal-orchestrator: " << e.what() << "\n";
+    return 3;
+  }
+}

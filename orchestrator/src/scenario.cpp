@@ -1,0 +1,115 @@
+#include "shoal/runtime/scenario.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace shoal::runtime {
+namespace {
+
+std::int64_t SecondsToUtime(double s) { return static_cast<std::int64_t>(std::llround(s * 1e6)); }
+
+std::string Stem(const std::string& file) {
+  auto slash = file.find_last_of('/');
+  std::string base = slash == std::string::npos ? file : file.substr(slash + 1);
+  auto dot = base.find_last_of('.');
+  return dot == std::string::npos ? base : base.substr(0, dot);
+}
+
+WorldSpec ParseWorld(const ConfigNode& w) {
+  w.AllowKeys({"origin_lat_deg", "origin_lon_deg", "seabed_depth_m", "ocean_data", "bathymetry",
+               "tile_radius_m", "current_ned_mps"});
+  WorldSpec s;
+  s.origin_lat_deg = w.Double("origin_lat_deg", -89.0, 89.0, s.origin_lat_deg);
+  s.origin_lon_deg = w.Double("origin_lon_deg", -180.0, 360.0, s.origin_lon_deg);
+  s.seabed_depth_m = w.Double("seabed_depth_m", 1.0, 11000.0, s.seabed_depth_m);
+  s.ocean_data = w.String("ocean_data", "");
+  s.bathymetry = w.String("bathymetry", "");
+  s.tile_radius_m = w.Double("tile_radius_m", 10.0, 50000.0, s.tile_radius_m);
+  if (w.Has("current_ned_mps")) {
+    const auto c = w.Doubles("current_ned_mps", 3);
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(c[static_cast<std::size_t>(i)]) > 10.0) w.Fail("current_ned_mps", "components must be within +-10 m/s");
+      s.current_ned_mps[i] = c[static_cast<std::size_t>(i)];
+    }
+  }
+  return s;
+}
+
+std::vector<TestParticipantSpec> ParseParticipants(const ConfigNode& list) {
+  std::vector<TestParticipantSpec> out;
+  std::set<std::string> names;
+  for (const auto& p : list.Items()) {
+    p.AllowKeys({"name", "kind", "host", "peers", "work_us", "stop_after_window"});
+    TestParticipantSpec s;
+    s.name = p.String("name");
+    if (s.name.empty() || s.name.find_first_of(". \t/") != std::string::npos) {
+      p.Fail("name", "must be non-empty without '.', '/' or spaces");
+    }
+    if (!names.insert(s.name).second) p.Fail("name", "duplicate participant name '" + s.name + "'");
+    const std::string kind = p.OneOf("kind", {"test"}, "test");
+    (void)kind;
+    s.host = p.String("host", "");
+    if (auto peers = p.OptionalChild("peers")) {
+      for (const auto& peer : peers->Items()) {
+        if (!peer.yaml().IsScalar()) peer.Fail("", "must be a participant name");
+        s.peers.push_back(peer.yaml().Scalar());
+      }
+    }
+    s.work_us = p.Int("work_us", 0, 10'000'000, 0);
+    s.stop_after_window = p.Int("stop_after_window", -1, INT64_MAX, -1);
+    out.push_back(std::move(s));
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (const auto& peer : out[i].peers) {
+      if (!names.count(peer)) {
+        list.Items()[i].Fail("peers", "names unknown participant '" + peer + "'");
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string Scenario::Resolve(const std::string& relative) const {
+  if (relative.empty() || relative[0] == '/') return relative;
+  return dir.empty() ? relative : dir + "/" + relative;
+}
+
+Scenario ParseScenario(const ConfigNode& root) {
+  root.AllowKeys({"name", "description", "seed", "duration_s", "window_s", "max_window_s", "substep_s",
+                  "world", "orchestrator", "participants", "vehicles", "acoustics", "environment",
+                  "faults", "assertions"});
+  Scenario s;
+  s.file = root.file();
+  const auto slash = s.file.find_last_of('/');
+  s.dir = slash == std::string::npos ? "." : s.file.substr(0, slash);
+  s.name = root.String("name", Stem(s.file));
+  s.seed = static_cast<std::uint64_t>(root.Int("seed", 0, INT64_MAX, 1));
+  s.duration_utime = SecondsToUtime(root.Double("duration_s", 1e-3, 1e7));
+  s.window_utime = SecondsToUtime(root.Double("window_s", 1e-3, 60.0, 0.2));
+  s.max_window_utime = SecondsToUtime(root.Double("max_window_s", 1e-3, 3600.0, static_cast<double>(s.window_utime) * 1e-6));
+  s.substep_utime = SecondsToUtime(root.Double("substep_s", 1e-3, 0.05, 0.02));
+  if (s.window_utime % s.substep_utime != 0) {
+    root.Fail("substep_s", "must divide window_s exactly (" + std::to_string(s.window_utime) + " us / " +
+                               std::to_string(s.substep_utime) + " us)");
+  }
+  if (s.max_window_utime < s.window_utime) root.Fail("max_window_s", "must be at least window_s");
+  if (auto o = root.OptionalChild("orchestrator")) {
+    o->AllowKeys({"hard_timeout_s", "resend_ms", "remote_shell"});
+    s.hard_timeout_s = o->Double("hard_timeout_s", 0.05, 600.0, s.hard_timeout_s);
+    s.resend_ms = o->Double("resend_ms", 0.1, 10000.0, s.resend_ms);
+    s.remote_shell = o->String("remote_shell", s.remote_shell);
+    if (s.remote_shell.find("{host}") == std::string::npos) {
+      o->Fail("remote_shell", "must contain {host}");
+    }
+  }
+  if (auto w = root.OptionalChild("world")) s.world = ParseWorld(*w);
+  if (auto p = root.OptionalChild("participants")) s.test_participants = ParseParticipants(*p);
+  s.root = root;
+  return s;
+}
+
+Scenario LoadScenario(const std::string& file) { return ParseScenario(ConfigNode::LoadFile(file)); }
+
+}  // namespace shoal::runtime

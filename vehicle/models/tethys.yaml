@@ -1,0 +1,115 @@
+# Tethys LRAUV (MBARI), numbers from the public osrf/lrauv model (Apache-2.0)
+# as collected in shared/REFERENCE.md. Units are in every key name.
+# Body frame FRD, origin at the CG of the whole vehicle (shifter centred,
+# drop weight on). Fossen signs: added mass and damping derivatives <= 0.
+# Values marked "assumption" are not in the reference and are engineering
+# estimates; everything else is the reference value.
+name: tethys
+fluid_density_kg_per_m3: 1025.0
+gravity_mps2: 9.81
+
+rigid_body:
+  mass_kg: 147.5671                      # includes shifter battery and drop weight
+  inertia_kgm2: [3.0, 41.980233, 41.980233]   # ixx iyy izz about the CG
+  displaced_volume_m3: 0.143968          # neutral: rho V = 147.567 kg
+  cb_body_m: [0.0, 0.0, -0.007]          # CB 7 mm above the CG
+  hull_length_m: 2.0
+  hull_diameter_m: 0.4
+  neutral_buoyancy_tolerance: 0.005      # |rho V - m| / m
+
+hydrodynamics:
+  x_udot_kg: -4.876161
+  y_vdot_kg: -126.324739
+  z_wdot_kg: -126.324739
+  k_pdot_kgm2: 0.0
+  m_qdot_kgm2: -33.46
+  n_rdot_kgm2: -33.46
+  x_u_kg_per_s: 0.0
+  y_v_kg_per_s: 0.0
+  z_w_kg_per_s: 0.0
+  k_p_kgm2_per_s: 0.0
+  m_q_kgm2_per_s: 0.0
+  n_r_kgm2_per_s: 0.0
+  x_uu_kg_per_m: -6.2282
+  y_vv_kg_per_m: -601.27
+  z_ww_kg_per_m: -601.27
+  k_pp_kgm2: -0.1916
+  m_qq_kgm2: -632.698957
+  n_rr_kgm2: -632.698957
+  coriolis_enabled: true
+  surface_heave_damping_ns_per_m: 400.0  # assumption: wave-making damping at the surface
+
+propeller:
+  diameter_m: 0.2
+  thrust_coefficient: 0.004312328425753156   # T = C_t rho D^4 w|w|
+  torque_coefficient: 0.00065            # assumption: Q ~ 0.03 T D
+  position_body_m: [-1.0, 0.0, 0.0]
+  max_omega_radps: 60.0                  # assumption
+  max_accel_radps2: 20.0                 # assumption
+  motor_efficiency: 0.5                  # assumption
+
+rudder:
+  area_m2: 0.0244
+  cla_per_rad: 4.13
+  cla_stall_per_rad: -1.1
+  cda_per_rad: 0.2
+  cda_stall_per_rad: 0.03
+  alpha_stall_rad: 0.17
+  limit_rad: 0.261799                    # 15 deg
+  max_rate_radps: 0.5                    # assumption
+  position_body_m: [-1.05, 0.0, 0.0]
+
+elevator:
+  area_m2: 0.0244
+  cla_per_rad: 4.13
+  cla_stall_per_rad: -1.1
+  cda_per_rad: 0.2
+  cda_stall_per_rad: 0.03
+  alpha_stall_rad: 0.17
+  limit_rad: 0.261799
+  max_rate_radps: 0.5                    # assumption
+  position_body_m: [-1.05, 0.0, 0.0]
+
+mass_shifter:
+  mass_kg: 31.7307
+  travel_m: 0.03
+  max_speed_mps: 0.0007
+  origin_body_m: [0.0, 0.0, 0.0]
+  inertia_kgm2: [0.2, 0.6, 0.6]          # assumption: the battery's own inertia
+  max_force_n: 2000.0                    # assumption: slider motor force limit
+
+vbs:
+  min_volume_m3: 80.0e-6
+  max_volume_m3: 955.0e-6
+  neutral_volume_m3: 500.0e-6
+  max_rate_m3_per_s: 3.0e-6
+  position_body_m: [0.0, 0.0, -0.007]    # assumption: at the CB (sinks level)
+
+drop_weight:
+  mass_kg: 1.0
+  position_body_m: [0.128, 0.0, 0.0]
+
+battery:
+  voltage_full_v: 14.4
+  voltage_empty_v: 14.4                  # linear model, constant open-circuit voltage
+  capacity_ah: 400.0
+  hotel_power_w: 28.8
+
+sensors:
+  depth_rate_hz: 10.0                    # assumption
+  depth_noise_m: 0.01                    # assumption
+  ahrs_rate_hz: 10.0
+  ahrs_accel_noise_mps2: 0.00775
+  ahrs_gyro_noise_radps: 0.00221
+  ahrs_attitude_noise_rad: 0.0017        # assumption (0.1 deg)
+  dvl_rate_hz: 1.0
+  dvl_beam_angle_rad: 0.523599           # 30 deg
+  dvl_min_range_m: 0.1
+  dvl_max_range_m: 80.0
+  dvl_bottom_track_noise_mps: 0.002
+  dvl_water_track_noise_mps: 0.005       # assumption
+  dvl_position_body_m: [0.0, 0.0, 0.16]  # 0.16 m below the reference point
+  gps_rate_hz: 1.0                       # assumption
+  gps_max_depth_m: 0.3                   # assumption: antenna clear of the water
+  gps_noise_m: 1.5                       # assumption
+  science_rate_hz: 2.0

@@ -1,0 +1,58 @@
+#pragma once
+// Offline tiler: a DEM in its source CRS -> square bathymetry tiles in a
+// local NED frame + index.yaml (format: tile_format.hpp).
+//
+// Each output node's NED position (gn*res, ge*res, z) is mapped EXACTLY to
+// the source CRS through LocalFrame (WGS84, ECEF) and PROJ, and the source is
+// sampled bilinearly there. The node stores the NED z at which the seabed
+// (geodetic height = -depth; the DEM's vertical datum is taken as the sea
+// surface, ellipsoid height 0) meets the NED vertical through the node: a
+// short fixed-point iteration on z, since the point's lat/lon depend on z.
+// Thus a tile is the seabed as a height field over the Cartesian NED plane,
+// and a consumer in another NED frame needs only a rigid transform (no PROJ
+// at run time). No-data source cells make NaN nodes, never invented values;
+// their count is reported per tile and per level. Tiles whose nodes are all
+// no-data are not written (counted as empty).
+//
+// Several levels (resolutions) share one index and one origin: building into
+// a directory with an index.yaml adds or replaces level `level` there.
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "shoal/world/dem.hpp"
+#include "shoal/world/geodesy.hpp"
+#include "shoal/world/tile_format.hpp"
+
+namespace shoal::world {
+
+class TilerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct TilerOptions {
+  double tile_size_m{1000.0};      // tile side, m; a multiple of resolution_m
+  double resolution_m{1.0};        // node spacing, m (> 0)
+  double overlap_m{250.0};         // shared band, m; multiple of resolution_m, in [0, tile_size_m)
+  std::string out_dir;             // created if missing
+  std::optional<Geodetic> origin;  // NED origin; default: existing index's, else the DEM's centre (h = 0)
+  int level{0};                    // level id; a rebuild replaces the level with this id
+};
+
+struct TilerReport {
+  std::string index_path;
+  TileLevel level;  // as written into the index (tiles, counts, provenance)
+};
+
+TilerReport BuildTiles(const Dem& dem, const TilerOptions& options);
+TilerReport BuildTiles(const std::string& input_path, const TilerOptions& options,
+                       const DemReadOptions& read_options = {});
+
+// `tiles build IN --out DIR [--tile-size-m 1000] [--resolution-m 1]
+//  [--overlap-m 250] [--origin LAT,LON] [--level N] [--epsg N]` and --help.
+// argv[0] is the command name ("tiles" when dispatched by `shoal`).
+// Returns 0 on success, 1 when the build fails, 2 on a usage error.
+int TilesMain(int argc, char** argv);
+
+}  // namespace shoal::world
