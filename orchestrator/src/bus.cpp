@@ -2,6 +2,8 @@
 
 #include <poll.h>
 
+#include <algorithm>
+#include <regex>
 #include <stdexcept>
 
 namespace shoal::runtime {
@@ -69,12 +71,40 @@ void Bus::SubscribeRaw(const std::string& channel, RawHandler h) {
 
 void Bus::SubscribeRawOnOffset(int offset, const std::string& channel_regex, RawHandler h) {
   auto& inst = InstanceFor(offset);
+  if (channel_regex.find_first_of(".*+?[](){}|^$\\") == std::string::npos) {
+    exact_subs_.push_back(channel_regex);
+  } else {
+    regex_subs_.push_back(channel_regex);
+  }
+  handler_cache_.clear();
   handlers_.push_back(std::make_unique<RawHandler>(std::move(h)));
   inst.lcm->subscribeFunction(channel_regex, &Trampoline, handlers_.back().get());
   inst.fd = inst.lcm->getFileno();  // valid once something is subscribed
 }
 
+bool Bus::HasHandler(const std::string& channel) {
+  for (const auto& [ch, has] : handler_cache_) {
+    if (ch == channel) return has;
+  }
+  bool has = std::find(exact_subs_.begin(), exact_subs_.end(), channel) != exact_subs_.end();
+  for (const auto& re : regex_subs_) {
+    // LCM anchors subscription regexes at both ends.
+    has = has || std::regex_match(channel, std::regex(re));
+  }
+  handler_cache_.emplace_back(channel, has);
+  return has;
+}
+
+void Bus::NotePublish(const std::string& channel) {
+  if (config_.embedded && HasHandler(channel)) ++queued_;
+}
+
 int Bus::HandleOnce(int timeout_ms) {
+  if (config_.embedded && queued_ > 0 && instances_[0]) {
+    --queued_;
+    instances_[0]->lcm->handle();
+    return 1;
+  }
   pollfd fds[2 + kHashedPorts];
   Instance* owners[2 + kHashedPorts];
   nfds_t n = 0;

@@ -144,7 +144,11 @@ void Orchestrator::Poll(WallClock::time_point now) {
     next_resend_ = now + params_.resend_after;
   }
   // Hard timeout: blame a participant silent for that long. Among the late
-  // ones, one that heartbeats while waiting on another is not the culprit.
+  // ones, one that heartbeats while waiting on another is not the culprit;
+  // when every late participant is alive but waiting (on a controller, say)
+  // and nothing progresses for that long, blame what they wait for.
+  bool any_working = false;
+  std::string waited_by, waited_for;
   for (const auto& [name, r] : records_) {
     if (r.last_done_window == window_) continue;
     const auto silent_since = std::max(r.last_heard, window_sent_);
@@ -156,6 +160,18 @@ void Orchestrator::Poll(WallClock::time_point now) {
                     " us); last window it finished: " + std::to_string(r.last_done_window));
       return;
     }
+    if (r.waiting_on.empty()) {
+      any_working = true;
+    } else if (waited_by.empty()) {
+      waited_by = name;
+      waited_for = r.waiting_on;
+    }
+  }
+  if (!any_working && !waited_by.empty() && now - window_sent_ > params_.hard_timeout) {
+    culprit_ = waited_for;
+    End(true, "'" + waited_by + "' waited " + std::to_string(params_.hard_timeout.count() / 1000) +
+                  " ms in window " + std::to_string(window_) + " (t0=" + std::to_string(t0_) +
+                  " us) for '" + waited_for + "', which never came");
   }
 }
 

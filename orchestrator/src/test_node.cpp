@@ -5,11 +5,13 @@
 namespace shoal::runtime {
 
 TestNode::TestNode(Bus& bus, std::string name, std::string run_id, std::vector<std::string> peers,
-                   std::uint64_t seed, std::int64_t work_us, ProtocolTiming timing)
+                   std::uint64_t seed, std::int64_t work_us, ProtocolTiming timing,
+                   bool publish_value)
     : participant_(bus, name, "test", run_id, timing),
       value_(world::Mix64(seed ^ world::HashName(name))),
       work_us_(work_us),
-      out_(bus, "TEST." + name, run_id) {
+      out_(bus, "TEST." + name, run_id),
+      publish_value_(publish_value) {
   for (const auto& p : peers) {
     peers_.push_back(std::make_unique<Inbox<shoal::test_value_t>>(
         bus, "TEST." + p, run_id, &participant_.stats(), [this] { TryFinish(); }, timing));
@@ -24,7 +26,7 @@ void TestNode::StartWindow(const Window& w) {
   v.sender = participant_.name();
   v.seq = w.index;
   v.value = static_cast<std::int64_t>(value_);
-  out_.Publish(v);
+  if (publish_value_) out_.Publish(v);
   const auto now = WallClock::now();
   for (auto& in : peers_) in->Want(w.t0_utime, now);
   waiting_ = true;

@@ -9,7 +9,8 @@ const char* kUsage =
     "usage: shoal-testnode --run-id ID --name NAME [--peers A,B] [--seed N] [--work-us US]\n"
     "                      [--stop-after-window K]\n"
     "A participant whose state depends only on its peers' values (protocol tests).\n"
-    "  --stop-after-window K  exit abruptly after finishing window K (failure tests)\n";
+    "  --stop-after-window K  exit abruptly after finishing window K (failure tests)\n"
+    "  --sync-only            publish nothing but the protocol (benchmarks)\n";
 }
 
 int main(int argc, char** argv) {
@@ -21,14 +22,15 @@ int main(int argc, char** argv) {
       return 0;
     }
     const auto unknown = a.Unknown({"run-id", "name", "peers", "seed", "work-us", "stop-after-window",
-                                    "resend-ms", "lcm-group", "lcm-port", "lcm-ttl"});
+                                    "resend-ms", "sync-only", "lcm-group", "lcm-port", "lcm-ttl"});
     if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
     if (a.Get("run-id").empty() || a.Get("name").empty()) throw std::invalid_argument("--run-id and --name are required");
     runtime::Bus bus(runtime::BusConfigFromArgs(a));
     runtime::ProtocolTiming timing;
     timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", 20.0) * 1e3));
     runtime::TestNode node(bus, a.Get("name"), a.Get("run-id"), runtime::SplitList(a.Get("peers")),
-                           static_cast<std::uint64_t>(a.GetInt("seed", 1)), a.GetInt("work-us", 0), timing);
+                           static_cast<std::uint64_t>(a.GetInt("seed", 1)), a.GetInt("work-us", 0), timing,
+                           !a.Flag("sync-only"));
     const long long stop_after = a.GetInt("stop-after-window", -1);
     const bool ok = runtime::RunLoop(
         bus,

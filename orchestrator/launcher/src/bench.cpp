@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -60,15 +61,18 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
   std::vector<pid_t> pids;
   if (embedded) {
     for (const auto& name : p.participants) {
-      nodes.push_back(std::make_unique<runtime::TestNode>(bus, name, run_id, std::vector<std::string>{}, 1));
+      nodes.push_back(std::make_unique<runtime::TestNode>(bus, name, run_id, std::vector<std::string>{}, 1, 0,
+                                                              runtime::ProtocolTiming{}, false));
     }
   } else {
     for (const auto& name : p.participants) {
-      std::vector<std::string> argv = {bin_dir + "/shoal-testnode", "--run-id", run_id, "--name", name};
+      std::vector<std::string> argv = {bin_dir + "/shoal-testnode", "--run-id", run_id, "--name", name, "--sync-only"};
       for (const auto& a : runtime::BusFlagArgs(bc)) argv.push_back(a);
       pids.push_back(SpawnQuiet(argv));
     }
   }
+  timespec cpu0{}, cpu1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
   runtime::RunLoop(
       bus,
       [&](WallClock::time_point now) {
@@ -76,6 +80,7 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
         orch.Poll(now);
       },
       [&] { return orch.finished(); }, std::chrono::seconds(30), embedded ? 0 : 2);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
   for (int i = 0; i < 8 && bus.HandleOnce(embedded ? 0 : 20) > 0; ++i) {
   }
   for (pid_t pid : pids) {
@@ -91,6 +96,8 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
   const double wall = orch.wall_s();
   r.windows_per_s = wall > 0 ? static_cast<double>(r.windows) / wall : 0;
   r.us_per_window = r.windows > 0 ? wall * 1e6 / static_cast<double>(r.windows) : 0;
+  const double cpu = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
+  r.launcher_cpu_us_per_window = r.windows > 0 ? cpu * 1e6 / static_cast<double>(r.windows) : 0;
   if (orch.status() != orchestrator::RunStatus::kComplete) {
     throw std::runtime_error("sync bench (" + r.mode + ", N=" + std::to_string(n) + ") did not complete: " +
                              orch.abort_reason());
@@ -127,11 +134,13 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
   }
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("shoal bench sync: %lld windows per row, %u cores\n", windows, cores);
-  std::printf("%-12s %12s %14s %14s\n", "mode", "participants", "windows/s", "us/window");
+  std::printf("%-12s %12s %14s %14s %22s\n", "mode", "participants", "windows/s", "us/window",
+              "cpu us/window (this process)");
   for (bool emb : modes) {
     for (int n : ns) {
       const auto r = BenchSync(emb, n, emb ? windows * 10 : windows, bus, bin_dir);
-      std::printf("%-12s %12d %14.0f %14.2f\n", r.mode.c_str(), r.participants, r.windows_per_s, r.us_per_window);
+      std::printf("%-12s %12d %14.0f %14.2f %22.2f\n", r.mode.c_str(), r.participants, r.windows_per_s,
+                  r.us_per_window, r.launcher_cpu_us_per_window);
       std::fflush(stdout);
     }
   }

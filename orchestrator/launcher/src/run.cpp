@@ -137,6 +137,16 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
   op.resend_after = ctx.timing.resend_after;
   op.hard_timeout = std::chrono::microseconds(static_cast<std::int64_t>(scenario.hard_timeout_s * 1e6));
 
+  if (!opt.embedded) {
+    // Preflight: without a multicast route udpm fails or hangs; say so plainly.
+    std::string why;
+    if (!runtime::UdpmSelfTest(ctx.bus, 500, &why)) {
+      res.exit_code = kExitEnvironment;
+      res.status = "no-multicast";
+      res.abort_reason = NoMulticastHelp(why);
+      return res;
+    }
+  }
   const std::string log_path = res.out_dir + "/log.lcm";
   std::string orch_json;
   std::vector<Child> children;
@@ -166,13 +176,6 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
     }
     orch_json = orchestrator::OrchestratorJson(orch);
   } else {
-    std::string why;
-    if (!runtime::UdpmSelfTest(ctx.bus, 500, &why)) {
-      res.exit_code = kExitEnvironment;
-      res.status = "no-multicast";
-      res.abort_reason = NoMulticastHelp(why);
-      return res;
-    }
     const std::string report = res.out_dir + "/orchestrator.json";
     for (const auto& n : specs) {
       Child c{n.name};

@@ -52,9 +52,11 @@ class Bus {
 
   template <class Msg>
   void Publish(const std::string& channel, const Msg& msg) {
+    NotePublish(channel);
     For(channel).publish(channel, &msg);
   }
   void PublishRaw(const std::string& channel, const void* data, unsigned size) {
+    NotePublish(channel);
     For(channel).publish(channel, data, size);
   }
 
@@ -83,6 +85,16 @@ class Bus {
  private:
   struct Instance;
   Instance& InstanceFor(int offset);
+  // Embedded mode keeps count of the messages memq has queued (memq queues a
+  // message only when some handler matches its channel), so HandleOnce can
+  // dispatch without a poll() system call while the count is positive.
+  void NotePublish(const std::string& channel);
+  bool HasHandler(const std::string& channel);
+
+  std::vector<std::string> exact_subs_;
+  std::vector<std::string> regex_subs_;
+  std::vector<std::pair<std::string, bool>> handler_cache_;
+  long queued_{0};
 
   BusConfig config_;
   std::vector<std::unique_ptr<Instance>> instances_;  // indexed by offset (embedded: one)

@@ -17,7 +17,8 @@ namespace shoal::runtime {
 class TestNode {
  public:
   TestNode(Bus& bus, std::string name, std::string run_id, std::vector<std::string> peers,
-           std::uint64_t seed, std::int64_t work_us = 0, ProtocolTiming timing = {});
+           std::uint64_t seed, std::int64_t work_us = 0, ProtocolTiming timing = {},
+           bool publish_value = true);
 
   void Poll(WallClock::time_point now);
   Participant& participant() { return participant_; }
@@ -33,6 +34,7 @@ class TestNode {
   StreamCache<shoal::test_value_t> out_;
   std::vector<std::unique_ptr<Inbox<shoal::test_value_t>>> peers_;
   bool waiting_{false};
+  bool publish_value_{true};  // false: a pure-synchronization participant (benchmarks)
 };
 
 }  // namespace shoal::runtime

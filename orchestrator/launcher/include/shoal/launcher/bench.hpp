@@ -14,6 +14,7 @@ struct SyncBenchRow {
   long long windows{0};
   double windows_per_s{0};
   double us_per_window{0};
+  double launcher_cpu_us_per_window{0};  // CPU time of the benchmarking process (orchestrator; all nodes if embedded)
 };
 
 SyncBenchRow BenchSync(bool embedded, int participants, long long windows, const runtime::BusConfig& bus,

@@ -1,0 +1,100 @@
+// Scenario loader: one test per class of bad input, each naming file, line, key, reason.
+#include <gtest/gtest.h>
+
+#include "../common/process.hpp"
+#include "shoal/runtime/scenario.hpp"
+
+namespace shoal {
+namespace {
+
+using runtime::ConfigError;
+
+std::string Expect(const std::string& yaml) {
+  testing::TempDir d;
+  const std::string f = d.path() + "/bad.yaml";
+  testing::WriteFile(f, yaml);
+  try {
+    runtime::LoadScenario(f);
+  } catch (const ConfigError& e) {
+    std::string msg = e.what();
+    // Every message starts with the file name.
+    EXPECT_EQ(msg.rfind(f, 0), 0u) << msg;
+    return msg.substr(f.size());
+  }
+  ADD_FAILURE() << "no error for:\n" << yaml;
+  return "";
+}
+
+TEST(ScenarioLoader, AcceptsAValidScenario) {
+  const auto s = runtime::LoadScenario(std::string(SHOAL_SOURCE_DIR) + "/scenarios/test/sync_pair.yaml");
+  EXPECT_EQ(s.name, "sync_pair");
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.duration_utime, 20'000'000);
+  EXPECT_EQ(s.window_utime, 200'000);
+  ASSERT_EQ(s.test_participants.size(), 3u);
+  EXPECT_EQ(s.test_participants[0].peers, (std::vector<std::string>{"beta", "gamma"}));
+}
+
+TEST(ScenarioLoader, UnknownKey) {
+  const auto m = Expect("duration_s: 10\nwindow_s: 0.2\ndurration_s: 3\n");
+  EXPECT_EQ(m.rfind(":3: durration_s: unknown key", 0), 0u) << m;
+}
+
+TEST(ScenarioLoader, UnknownNestedKey) {
+  const auto m = Expect("duration_s: 10\nworld:\n  origin_lat_deg: 36.8\n  seabed: 20\n");
+  EXPECT_EQ(m.rfind(":4: world.seabed: unknown key", 0), 0u) << m;
+}
+
+TEST(ScenarioLoader, WrongType) {
+  const auto m = Expect("duration_s: ten\n");
+  EXPECT_EQ(m.rfind(":1: duration_s: must be a number, not 'ten'", 0), 0u) << m;
+}
+
+TEST(ScenarioLoader, OutOfRange) {
+  const auto m = Expect("duration_s: 10\nsubstep_s: 0.5\n");
+  EXPECT_NE(m.find(":2: substep_s: value 0.5 is out of range"), std::string::npos) << m;
+}
+
+TEST(ScenarioLoader, MissingRequiredField) {
+  const auto m = Expect("seed: 3\n");
+  EXPECT_NE(m.find("duration_s: required key is missing"), std::string::npos) << m;
+}
+
+TEST(ScenarioLoader, InconsistentValues) {
+  const auto m = Expect("duration_s: 10\nwindow_s: 0.2\nsubstep_s: 0.03\n");
+  EXPECT_NE(m.find("substep_s: must divide window_s exactly"), std::string::npos) << m;
+}
+
+TEST(ScenarioLoader, UnknownPeerAndDuplicateName) {
+  EXPECT_NE(Expect("duration_s: 1\nparticipants:\n  - {name: a, peers: [zed]}\n").find("unknown participant 'zed'"),
+            std::string::npos);
+  EXPECT_NE(Expect("duration_s: 1\nparticipants:\n  - {name: a}\n  - {name: a}\n").find(":4: participants[1].name: duplicate"),
+            std::string::npos);
+}
+
+TEST(ScenarioLoader, NotYamlAndMissingFile) {
+  const auto m = Expect("duration_s: [1,\n");
+  EXPECT_NE(m.find("not valid YAML"), std::string::npos) << m;
+  try {
+    runtime::LoadScenario("/nonexistent/x.yaml");
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml: cannot open"), std::string::npos);
+  }
+}
+
+TEST(ScenarioLoader, BadListShape) {
+  const auto m = Expect("duration_s: 1\nworld:\n  current_ned_mps: [1, 2]\n");
+  EXPECT_NE(m.find("world.current_ned_mps: must be a list of 3 numbers"), std::string::npos) << m;
+}
+
+TEST(ScenarioLoader, TheCliReportsBadInputWithExitCode2) {
+  testing::TempDir d;
+  testing::WriteFile(d.path() + "/bad.yaml", "duration_s: -5\n");
+  const auto r = testing::RunCmd(testing::ShoalBin() + " run " + d.path() + "/bad.yaml --embedded --out " + d.path() + "/run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml:1: duration_s: value -5 is out of range"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace shoal
