@@ -24,5 +24,8 @@ add_subdirectory(orchestrator)   # runtime (bottom) and launcher (top) targets
 add_subdirectory(environment)
 add_subdirectory(acoustics)
 add_subdirectory(vehicle)
+if(EXISTS ${CMAKE_SOURCE_DIR}/vehicle/controller/CMakeLists.txt)
+  add_subdirectory(vehicle/controller)   # the reference controller (an external LCM client)
+endif()
 add_subdirectory(orchestrator/launcher)
 add_subdirectory(tests)
