@@ -2,3 +2,13 @@
 shoal_add_library(shoal_world
   SOURCES src/geodesy.cpp src/random.cpp
   DEPS Eigen3::Eigen)
+
+# Bathymetry: offline readers + tiler (PROJ, libtiff, netCDF) and the run-time
+# tiles, cache and TiledSeabed (no PROJ in the hot path).
+shoal_add_library(shoal_bathymetry
+  SOURCES src/projection.cpp src/dem.cpp src/geotiff_tags.cpp src/geotiff_reader.cpp src/netcdf_reader.cpp
+          src/tile_format.cpp src/tiler.cpp src/tiles_main.cpp src/tile_cache.cpp src/tiled_seabed.cpp
+  DEPS shoal_world Threads::Threads
+  PRIVATE_DEPS Shoal::proj TIFF::TIFF Shoal::netcdf yaml-cpp)
+shoal_add_executable(shoal-tiles SOURCES tools/shoal_tiles.cpp DEPS shoal_bathymetry)
+shoal_add_benchmark(shoal_bench_world SOURCES bench/bench_world.cpp DEPS shoal_bathymetry Shoal::proj)

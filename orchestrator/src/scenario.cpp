@@ -1,5 +1,6 @@
 #include "shoal/runtime/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -69,7 +70,39 @@ std::vector<TestParticipantSpec> ParseParticipants(const ConfigNode& list) {
   return out;
 }
 
+std::vector<FaultSpec> ParseFaults(const ConfigNode& list) {
+  std::vector<FaultSpec> out;
+  for (const auto& f : list.Items()) {
+    f.AllowKeys({"at_s", "vehicle", "kind", "value"});
+    FaultSpec s;
+    s.at_utime = SecondsToUtime(f.Double("at_s", 0.0, 1e7));
+    s.vehicle = f.String("vehicle");
+    s.kind = f.OneOf("kind", {"modem_off", "modem_on", "dat_off", "dat_on", "drop_next_frame", "thrust_factor", "kill"}, "");
+    if (s.kind.empty()) f.Fail("kind", "required key is missing");
+    if (s.kind == "thrust_factor") {
+      s.value = f.Double("value", 0.0, 1.0);
+    } else if (f.Has("value")) {
+      f.Fail("value", "only thrust_factor takes a value");
+    }
+    s.line = f.line();
+    out.push_back(s);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const FaultSpec& a, const FaultSpec& b) { return a.at_utime < b.at_utime; });
+  return out;
+}
+
 }  // namespace
+
+std::vector<FaultSpec> Scenario::FaultsFor(const std::string& vehicle, std::initializer_list<const char*> kinds) const {
+  std::vector<FaultSpec> out;
+  for (const auto& f : faults) {
+    if (f.vehicle != vehicle) continue;
+    for (const char* k : kinds) {
+      if (f.kind == k) out.push_back(f);
+    }
+  }
+  return out;
+}
 
 std::string Scenario::Resolve(const std::string& relative) const {
   if (relative.empty() || relative[0] == '/') return relative;
@@ -106,6 +139,7 @@ Scenario ParseScenario(const ConfigNode& root) {
   }
   if (auto w = root.OptionalChild("world")) s.world = ParseWorld(*w);
   if (auto p = root.OptionalChild("participants")) s.test_participants = ParseParticipants(*p);
+  if (auto f = root.OptionalChild("faults")) s.faults = ParseFaults(*f);
   s.root = root;
   return s;
 }

@@ -5,7 +5,8 @@
 #include <cstdarg>
 #include <cstdlib>
 #include <cstring>
-#include <mutex>
+#include <memory>
+#include <vector>
 
 #include "shoal/world/dem.hpp"
 #include "shoal/world/geotiff_tags.hpp"

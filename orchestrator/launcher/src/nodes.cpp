@@ -1,5 +1,6 @@
 #include "shoal/launcher/nodes.hpp"
 
+#include "shoal/launcher/mission_log.hpp"
 #include "shoal/runtime/test_node.hpp"
 
 namespace shoal::launcher {
@@ -24,7 +25,9 @@ std::vector<NodeSpecBuilder>& NodeBuilders() {
 }
 
 std::vector<SectionValidator>& SectionValidators() {
-  static std::vector<SectionValidator> validators;
+  static std::vector<SectionValidator> validators{[](const runtime::Scenario& s) {
+    if (auto a = s.root.OptionalChild("assertions")) ParseAssertions(*a);
+  }};
   return validators;
 }
 

@@ -257,6 +257,8 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
   res.wall_s = sum.wall_s;
   res.rtf = sum.rtf;
   res.windows = sum.windows;
+  res.report_text = sum.text;
+  res.assertions = sum.assertions;
   std::ofstream(res.out_dir + "/summary.json") << sum.json << "\n";
   res.exit_code = sum.status != "complete" ? kExitAborted : (sum.assertions_failed > 0 ? kExitAssertion : kExitOk);
   return res;

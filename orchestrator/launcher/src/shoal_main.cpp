@@ -13,6 +13,7 @@
 #include "shoal/launcher/cli.hpp"
 #include "shoal/launcher/run.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/world/tiler.hpp"
 
 namespace {
 using namespace shoal;
@@ -154,6 +155,9 @@ int main(int argc, char** argv) {
     return argc < 2 ? launcher::kExitUsage : 0;
   }
   const std::string cmd = argv[1];
+  launcher::ExtraCommands() = {
+      {"tiles", [](int c, char** v) { return world::TilesMain(c, v); }},
+  };
   try {
     if (cmd == "run") return RunMain(argc, argv);
     if (cmd == "bench") return launcher::BenchMain(argc, argv, BinDir());

@@ -2,10 +2,12 @@
 
 #include <regex>
 
+#include "shoal/launcher/mission_log.hpp"
+
 namespace shoal::launcher {
 
 std::vector<SummaryContributor>& SummaryContributors() {
-  static std::vector<SummaryContributor> c;
+  static std::vector<SummaryContributor> c{MissionSections};
   return c;
 }
 
@@ -45,6 +47,7 @@ Summary BuildSummary(const SummaryInput& in) {
     }
   }
   for (const auto& sec : sections) {
+    s.text += sec.text;
     for (const auto& a : sec.assertions) {
       s.assertions.push_back(a);
       if (!a.passed) ++s.assertions_failed;
@@ -74,7 +77,9 @@ Summary BuildSummary(const SummaryInput& in) {
     exits.Key(e.name).Add(x);
   }
   j.Key("processes").Add(exits);
-  for (const auto& sec : sections) j.Key(sec.key).Raw(sec.json);
+  for (const auto& sec : sections) {
+    if (sec.json != "null") j.Key(sec.key).Raw(sec.json);
+  }
   Json asserts = Json::Array();
   for (const auto& a : s.assertions) {
     Json x = Json::Object();

@@ -22,6 +22,20 @@ struct TestParticipantSpec {
   std::int64_t stop_after_window{-1};  // >= 0: the process exits after this window (failure tests)
 };
 
+// A timed fault, carried out by the node that owns the part:
+//   modem_off / modem_on        acoustics: the vehicle's modem stops / resumes sending and receiving
+//   dat_off / dat_on            acoustics: the vehicle's DAT stops / resumes answering and pinging
+//   drop_next_frame             acoustics: the next modem frame the vehicle sends is lost
+//   thrust_factor (value 0..1)  vehicle: propeller thrust scaled (a fouled propeller)
+//   kill                        launcher: the vehicle's process is killed (distributed runs)
+struct FaultSpec {
+  std::int64_t at_utime{0};
+  std::string vehicle;
+  std::string kind;
+  double value{0.0};
+  int line{0};
+};
+
 struct WorldSpec {
   double origin_lat_deg{36.8};      // geodetic origin of the local NED frame, deg
   double origin_lon_deg{-121.9};
@@ -46,7 +60,11 @@ struct Scenario {
   std::string remote_shell{"ssh {host}"};  // template for starting nodes on other hosts
   WorldSpec world;
   std::vector<TestParticipantSpec> test_participants;
+  std::vector<FaultSpec> faults;
   ConfigNode root{YAML::Node(), ""};
+
+  // Faults of one vehicle and kinds, in time order.
+  std::vector<FaultSpec> FaultsFor(const std::string& vehicle, std::initializer_list<const char*> kinds) const;
 
   std::string Resolve(const std::string& relative) const;  // path relative to the scenario file
 };

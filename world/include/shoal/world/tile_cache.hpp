@@ -15,6 +15,7 @@
 //
 // All discs here are in the TILE (index) frame; TiledSeabed maps scenario
 // positions into it.
+#include <cmath>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>

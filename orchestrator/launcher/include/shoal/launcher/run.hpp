@@ -4,6 +4,7 @@
 #include <string>
 
 #include "shoal/launcher/nodes.hpp"
+#include "shoal/launcher/summary.hpp"
 #include "shoal/runtime/scenario.hpp"
 
 namespace shoal::launcher {
@@ -27,6 +28,8 @@ struct RunResult {
   double sim_s{0}, wall_s{0}, rtf{0};
   long long windows{0};
   std::string summary_json;
+  std::string report_text;     // timeline and assertion lines
+  std::vector<AssertionResult> assertions;
 };
 
 // Exit codes of the shoal CLI.

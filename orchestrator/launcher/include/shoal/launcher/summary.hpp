@@ -40,6 +40,7 @@ struct SummarySection {
   std::string key;
   std::string json;  // raw JSON value
   std::vector<AssertionResult> assertions;
+  std::string text;  // printed at the end of `shoal run` (e.g. the mission timeline)
 };
 using SummaryContributor = std::function<std::vector<SummarySection>(const SummaryInput&)>;
 std::vector<SummaryContributor>& SummaryContributors();
@@ -52,6 +53,7 @@ struct Summary {
   long long windows{0};
   int assertions_failed{0};
   std::vector<AssertionResult> assertions;
+  std::string text;
 };
 
 Summary BuildSummary(const SummaryInput& in);
