@@ -24,6 +24,7 @@ add_subdirectory(orchestrator)   # runtime (bottom) and launcher (top) targets
 add_subdirectory(environment)
 add_subdirectory(acoustics)
 add_subdirectory(vehicle)
+add_subdirectory(vehicle/node)           # the vehicle node: VehicleSim on the time protocol
 if(EXISTS ${CMAKE_SOURCE_DIR}/vehicle/controller/CMakeLists.txt)
   add_subdirectory(vehicle/controller)   # the reference controller (an external LCM client)
 endif()

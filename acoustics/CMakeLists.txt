@@ -1,1 +1,14 @@
-# acoustics/: see README in this folder (components owned per DESIGN.md).
+# acoustics/: the acoustic channel (modem frames, DAT pings). Pure core in
+# shoal_acoustics (no LCM, no files); YAML section loaders in shoal_acoustics_config.
+shoal_add_library(shoal_acoustics
+  SOURCES src/formulas.cpp src/params.cpp src/trajectory.cpp src/channel.cpp
+  DEPS shoal_world Eigen3::Eigen)
+
+shoal_add_library(shoal_acoustics_config
+  SOURCES src/config.cpp
+  DEPS shoal_acoustics shoal_runtime yaml-cpp)
+
+shoal_add_benchmark(shoal_bench_acoustics SOURCES bench/channel_bench.cpp DEPS shoal_acoustics)
+
+# The LCM node (participant "acoustics") and shoal-acoustics.
+add_subdirectory(node)

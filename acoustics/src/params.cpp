@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace shoal::acoustics {
 namespace {
@@ -18,15 +19,47 @@ void Range(double v, double lo, double hi, const std::string& field) {
   Check(std::isfinite(v) && v >= lo && v <= hi, field, s.str());
 }
 
-// Profile grid: 1 m steps to the deepest sample (at least 100 m); the
-// trapezoid error of the slowness integral is far below a microsecond.
+// Profile grid: 1 m steps over Mackenzie's whole depth range (T and S are
+// held below the deepest sample, but c keeps its pressure term); the
+// trapezoid error of the slowness integral is far below a nanosecond per km.
 constexpr double kGridStepM = 1.0;
+constexpr double kGridDepthM = 8000.0;
 
 }  // namespace
 
 double FrameDurationS(const ModemParams& modem, std::int64_t payload_bytes) {
   const std::int64_t n = std::max(payload_bytes, modem.min_frame_bytes);
   return modem.preamble_s + 8.0 * static_cast<double>(n) / modem.bitrate_bps;
+}
+
+std::vector<TsSample> ProfileFromPoints(std::vector<TsSample> points) {
+  std::vector<TsSample> in;
+  for (TsSample s : points) {
+    if (!std::isfinite(s.depth_m) || !std::isfinite(s.temperature_degc) || !std::isfinite(s.salinity_psu)) continue;
+    s.depth_m = std::clamp(s.depth_m, 0.0, 8000.0);
+    s.temperature_degc = std::clamp(s.temperature_degc, 2.0, 30.0);
+    s.salinity_psu = std::clamp(s.salinity_psu, 25.0, 40.0);
+    in.push_back(s);
+  }
+  std::sort(in.begin(), in.end(), [](const TsSample& a, const TsSample& b) {
+    return std::tie(a.depth_m, a.temperature_degc, a.salinity_psu) < std::tie(b.depth_m, b.temperature_degc, b.salinity_psu);
+  });
+  std::vector<TsSample> out;
+  for (std::size_t i = 0; i < in.size();) {
+    std::size_t j = i;
+    TsSample sum{0.0, 0.0, 0.0};
+    while (j < in.size() && in[j].depth_m - in[i].depth_m < 1.0) {
+      sum.depth_m += in[j].depth_m;
+      sum.temperature_degc += in[j].temperature_degc;
+      sum.salinity_psu += in[j].salinity_psu;
+      ++j;
+    }
+    const double n = static_cast<double>(j - i);
+    TsSample mean{sum.depth_m / n, sum.temperature_degc / n, sum.salinity_psu / n};
+    if (out.empty() || mean.depth_m > out.back().depth_m) out.push_back(mean);
+    i = j;
+  }
+  return out;
 }
 
 void Validate(const ChannelParams& p) {
@@ -81,7 +114,7 @@ SoundSpeed::SoundSpeed(const SoundSpeedParams& p) {
   }
   constant_ = false;
   const auto& prof = p.profile;
-  const double z_max = std::max(prof.back().depth_m, 100.0);
+  const double z_max = std::max(prof.back().depth_m, kGridDepthM);
   const auto n = static_cast<std::size_t>(std::ceil(z_max / kGridStepM)) + 1;
   c_mps_.resize(n);
   std::size_t j = 0;

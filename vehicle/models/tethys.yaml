@@ -36,7 +36,13 @@ hydrodynamics:
   k_pp_kgm2: -0.1916
   m_qq_kgm2: -632.698957
   n_rr_kgm2: -632.698957
-  coriolis_enabled: true
+  # C_A(nu_r) nu_r (Munk moment) is off for Tethys: the reference model has
+  # none of the body-lift / cross-coupling derivatives (N_uv, M_uw, Y_ur ...)
+  # that balance the Munk moment on the real hull, and with C_A alone the
+  # straight course is statically unstable (heading drifts ~1.6 rad in 2 min
+  # at 1 m/s; an elevator dive pitches to the vertical). Enable it for models
+  # that carry those terms.
+  coriolis_enabled: false
   surface_heave_damping_ns_per_m: 400.0  # assumption: wave-making damping at the surface
 
 propeller:
@@ -106,7 +112,7 @@ sensors:
   dvl_beam_angle_rad: 0.523599           # 30 deg
   dvl_min_range_m: 0.1
   dvl_max_range_m: 80.0
-  dvl_bottom_track_noise_mps: 0.002
+  dvl_bottom_track_noise_mps: 0.002     # per horizontal axis
   dvl_water_track_noise_mps: 0.005       # assumption
   dvl_position_body_m: [0.0, 0.0, 0.16]  # 0.16 m below the reference point
   gps_rate_hz: 1.0                       # assumption

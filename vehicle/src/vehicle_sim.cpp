@@ -96,11 +96,11 @@ struct VehicleSim::Impl {
   Eigen::Matrix3d R() const { return FromOde(dBodyGetRotation(hull)); }
 
   // Reference-point position and velocity (NED), angular velocity (NED axes).
-  void RefKinematics(Eigen::Vector3d* p, Eigen::Vector3d* v, Eigen::Vector3d* w) const {
+  void RefKinematics(Eigen::Vector3d* pos, Eigen::Vector3d* v, Eigen::Vector3d* w) const {
     const Eigen::Matrix3d r = R();
     const Eigen::Vector3d arm = -(r * c_hull_body_m);  // hull CoM -> reference point
     *w = V3(dBodyGetAngularVel(hull));
-    *p = V3(dBodyGetPosition(hull)) + arm;
+    *pos = V3(dBodyGetPosition(hull)) + arm;
     *v = V3(dBodyGetLinearVel(hull)) + w->cross(arm);
   }
 

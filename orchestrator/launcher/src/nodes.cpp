@@ -1,5 +1,6 @@
 #include "shoal/launcher/nodes.hpp"
 
+#include "shoal/launcher/component_nodes.hpp"
 #include "shoal/launcher/mission_log.hpp"
 #include "shoal/runtime/test_node.hpp"
 
@@ -20,14 +21,16 @@ class EmbeddedTestNode final : public EmbeddedNode {
 }  // namespace
 
 std::vector<NodeSpecBuilder>& NodeBuilders() {
-  static std::vector<NodeSpecBuilder> builders{TestNodeSpecs};
+  static std::vector<NodeSpecBuilder> builders{TestNodeSpecs, VehicleNodeSpecs};
   return builders;
 }
 
 std::vector<SectionValidator>& SectionValidators() {
-  static std::vector<SectionValidator> validators{[](const runtime::Scenario& s) {
-    if (auto a = s.root.OptionalChild("assertions")) ParseAssertions(*a);
-  }};
+  static std::vector<SectionValidator> validators{
+      ValidateVehicles,
+      [](const runtime::Scenario& s) {
+        if (auto a = s.root.OptionalChild("assertions")) ParseAssertions(*a);
+      }};
   return validators;
 }
 

@@ -19,6 +19,8 @@
 //    sum of all overlapping ones by capture_margin_db (for two frames: both are
 //    lost unless one dominates by the margin). Lost frames still interfere.
 //  - Half-duplex: a half-duplex modem hears nothing while it transmits.
+//  - Faults: a modem (or its DAT) can be switched off and on (SetModemEnabled),
+//    and the next frame a modem sends can be corrupted (DropNextFrame).
 //  - Transmit queue: a modem sends one frame at a time; a request made while it
 //    is transmitting starts when the current frame ends (FIFO). A DAT reply
 //    whose slot finds the transducer busy is not sent.
@@ -35,11 +37,14 @@
 //    Dropout is therefore range dependent through the PER of both legs and the
 //    hard range, and traffic dependent through collisions and half-duplex.
 //
-// Use, at every tick t (integer us): SetPose() for every modem, then Send() and
-// Ping() for what the controllers asked at t, then CollectUpTo(t). Frames sent
-// at t arrive strictly after t, so what CollectUpTo(T) returns depends only on
-// requests made before T and poses up to T. The result does not depend on the
-// call order within a tick (requests are sorted by sender, kind, id).
+// Use, at every tick t (integer us): SetPose() for every modem, then either
+// CollectUpTo(t) (what goes into STATE(t)) followed by Send()/Ping() for what
+// COMMAND(t) asks, or the sends first and then CollectUpTo(t): frames sent at
+// t arrive strictly after t, so what CollectUpTo(T) returns depends only on
+// requests made before T and poses up to T, and both orders give the same
+// result. Within a tick the call order of Send()/Ping() does not matter
+// (requests are sorted by sender, kind, id) as long as all of one tick's
+// requests come on the same side of CollectUpTo(t).
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -97,13 +102,17 @@ using Deliveries = std::map<std::int32_t, ReceiverDeliveries>;  // by receiver/r
 
 // Data-frame counters. Sender side: sent, bytes_sent, rejected. Receiver side
 // (one count per addressed receiver: the destination, or every other modem
-// for a broadcast): delivered and the loss causes, checked in this order.
+// for a broadcast): delivered and the loss causes, checked in this order
+// (range, fault, modem off, half-duplex, collision, noise).
 struct ModemStats {
   std::uint64_t frames_sent{0};
   std::uint64_t bytes_sent{0};
   std::uint64_t rejected_oversize{0};
+  std::uint64_t rejected_modem_off{0};      // requests while the sender's modem was off
   std::uint64_t delivered{0};
   std::uint64_t lost_range{0};
+  std::uint64_t lost_fault{0};              // the frame was corrupted by a drop_next_frame fault
+  std::uint64_t lost_modem_off{0};          // the receiver's modem was off during the frame
   std::uint64_t lost_half_duplex{0};
   std::uint64_t lost_collision{0};
   std::uint64_t lost_noise{0};
@@ -131,12 +140,32 @@ class Channel {
 
   // Pose of a modem's vehicle at a tick; per modem the utimes must not decrease.
   void SetPose(std::int32_t address, std::int64_t utime, const Pose& pose);
-  // Requests at tick utime (> the last collected tick).
+  // Requests at tick utime (>= the last collected tick).
   SendStatus Send(std::int64_t utime, Frame frame);
   SendStatus Ping(std::int64_t utime, std::int32_t src_address, std::int32_t target_address);
   // Everything that fully arrived at or before utime and was not returned before.
   // Every modem needs at least one pose; after its last pose a vehicle is held still.
   Deliveries CollectUpTo(std::int64_t utime);
+
+  // Faults, effective from utime (>= the last collected tick; per modem in
+  // time order). A modem that is off sends nothing (data requests are dropped,
+  // pings end in a timeout fix) and hears nothing (lost_modem_off); its
+  // transponder does not reply. With the DAT off, the modem still passes
+  // messages, but pings end in timeouts and the transponder does not reply.
+  void SetModemEnabled(std::int64_t utime, std::int32_t address, bool enabled);
+  void SetDatEnabled(std::int64_t utime, std::int32_t address, bool enabled);
+  // Fault: the next data frame this modem starts transmitting at or after
+  // utime is corrupted. It goes on the water like any frame (it occupies the
+  // transducer, interferes, blocks half-duplex reception) but no receiver
+  // decodes it: each addressed receiver in range counts lost_fault. Requests
+  // dropped because the modem is off do not use the fault up. Several calls
+  // corrupt that many frames.
+  void DropNextFrame(std::int64_t utime, std::int32_t address);
+  // A new sound-speed field (e.g. a T/S profile from the environment server)
+  // for frames that start transmitting after the last collected tick; frames
+  // already on the water keep the field they left with. Throws
+  // std::invalid_argument when invalid.
+  void SetSoundSpeed(const SoundSpeedParams& sound_speed);
 
   Stats stats() const;
   // Earliest sim time at which something may next be delivered (conservative:

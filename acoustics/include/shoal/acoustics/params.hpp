@@ -88,6 +88,12 @@ struct ModemParams {
   bool half_duplex{true};               // cannot receive while transmitting
 };
 
+// A profile from scattered point samples (e.g. the T/S each vehicle measures):
+// non-finite samples dropped, values clamped into Mackenzie's validity range,
+// sorted by depth, samples less than 1 m apart in depth averaged into one.
+// The result does not depend on the order of the input. May be empty.
+std::vector<TsSample> ProfileFromPoints(std::vector<TsSample> points);
+
 // Frame on the channel: preamble + 8 N / R, N = payload padded to min_frame_bytes.
 double FrameDurationS(const ModemParams& modem, std::int64_t payload_bytes);
 

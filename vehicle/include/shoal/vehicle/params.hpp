@@ -33,7 +33,7 @@ struct HydrodynamicParams {
   // Quadratic damping X_uu ..., kg/m and kg m^2 (per rad^2), each <= 0.
   double x_uu_kgpm{-6.2282}, y_vv_kgpm{-601.27}, z_ww_kgpm{-601.27};
   double k_pp_kgm2{-0.1916}, m_qq_kgm2{-632.698957}, n_rr_kgm2{-632.698957};
-  bool coriolis_enabled{true};            // C_A(nu_r) nu_r (Munk moment etc.)
+  bool coriolis_enabled{false};           // C_A(nu_r) nu_r (Munk moment); see tethys.yaml
   // Extra linear heave damping while the hull crosses the surface (wave
   // radiation stands in), N s/m, [0, 1e5]; zero when fully submerged or in air.
   double surface_heave_damping_nspm{400.0};
@@ -101,8 +101,8 @@ struct SensorParams {
   double dvl_beam_angle_rad{0.523599};  // from the body z axis, (0, pi/2)
   double dvl_min_range_m{0.1};
   double dvl_max_range_m{80.0};         // (min, 1e4]
-  double dvl_bottom_track_noise_mps{0.002};  // per beam, radial
-  double dvl_water_track_noise_mps{0.005};   // per beam, radial
+  double dvl_bottom_track_noise_mps{0.002};  // per horizontal velocity axis, [0, 10]
+  double dvl_water_track_noise_mps{0.005};   // per horizontal velocity axis, [0, 10]
   Eigen::Vector3d dvl_position_body_m{0.0, 0.0, 0.16};
   double gps_rate_hz{1.0};
   double gps_max_depth_m{0.3};          // antenna out of the water above this depth, [0, 10]

@@ -1,0 +1,11 @@
+#pragma once
+#include <vector>
+
+#include "shoal/launcher/nodes.hpp"
+
+namespace shoal::launcher {
+
+std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunContext& ctx);
+void ValidateVehicles(const runtime::Scenario& s);
+
+}  // namespace shoal::launcher

@@ -1,0 +1,60 @@
+// The node kinds a scenario can start, one builder per component (added to
+// NodeBuilders() in nodes.cpp, in start order: servers before clients).
+#include "shoal/launcher/component_nodes.hpp"
+
+#include "shoal/vehicle/vehicle_node.hpp"
+#include "shoal/vehicle/water_factory.hpp"
+
+namespace shoal::launcher {
+namespace {
+
+class EmbeddedVehicle final : public EmbeddedNode {
+ public:
+  EmbeddedVehicle(runtime::Bus& bus, const runtime::Scenario& s, const vehicle::VehicleSpec& spec,
+                  const RunContext& ctx)
+      : node_(bus, s, spec, Options(s, ctx), vehicle::MakeWaterField(bus, s, spec, ctx.run_id, ctx.timing)) {}
+  void Poll(runtime::WallClock::time_point now) override { node_.Poll(now); }
+  bool ended() const override { return node_.ended(); }
+
+ private:
+  static vehicle::VehicleNodeOptions Options(const runtime::Scenario& s, const RunContext& ctx) {
+    vehicle::VehicleNodeOptions o;
+    o.run_id = ctx.run_id;
+    o.seed = ctx.seed;
+    o.timing = ctx.timing;
+    o.acoustics = vehicle::ScenarioHasAcoustics(s);
+    return o;
+  }
+  vehicle::VehicleNode node_;
+};
+
+std::vector<std::string> Common(const std::string& exe, const runtime::Scenario& s, const RunContext& ctx) {
+  return {exe, "--scenario", s.file, "--run-id", ctx.run_id, "--seed", std::to_string(ctx.seed), "--resend-ms",
+          std::to_string(static_cast<double>(ctx.timing.resend_after.count()) / 1000.0)};
+}
+
+}  // namespace
+
+std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunContext& ctx) {
+  std::vector<NodeSpec> out;
+  for (const auto& v : vehicle::ParseVehicles(s)) {
+    NodeSpec n;
+    n.name = v.name;
+    n.kind = "vehicle";
+    n.host = v.host;
+    n.argv = Common("shoal-vehicle", s, ctx);
+    n.argv.push_back("--name");
+    n.argv.push_back(v.name);
+    n.make = [&s, v, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedVehicle>(bus, s, v, ctx); };
+    out.push_back(std::move(n));
+  }
+  return out;
+}
+
+void ValidateVehicles(const runtime::Scenario& s) {
+  for (const auto& v : vehicle::ParseVehicles(s)) {
+    (void)v;
+  }
+}
+
+}  // namespace shoal::launcher

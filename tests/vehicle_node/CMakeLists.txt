@@ -1,0 +1,1 @@
+shoal_add_test(vehicle_node_test LABEL integration SOURCES vehicle_node_test.cpp DEPS shoal_vehicle_node shoal_orchestrator)

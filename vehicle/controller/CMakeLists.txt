@@ -1,0 +1,24 @@
+# vehicle/controller/: the reference controller (an external LCM client of a
+# vehicle: STATE in, COMMAND out). Pure core (loops, navigation, behaviours,
+# missions), config loader, LCM node, the shoal-controller process, and a
+# minimal C controller showing the protocol in another language.
+shoal_add_library(shoal_controller
+  SOURCES src/loops.cpp src/navigation.cpp src/behaviours.cpp src/missions.cpp src/core.cpp
+          src/config.cpp src/node.cpp
+  DEPS shoal_runtime shoal_world Eigen3::Eigen)
+
+shoal_add_executable(shoal-controller SOURCES tools/controller_main.cpp DEPS shoal_controller)
+
+# The C example: only the lcm-gen C bindings and liblcm.
+add_executable(shoal-c-controller examples/c_controller.c)
+target_link_libraries(shoal-c-controller PRIVATE shoal_lcmtypes_c PkgConfig::LCM m)
+target_compile_options(shoal-c-controller PRIVATE -Wall -Wextra -Wshadow -Wconversion)
+set_target_properties(shoal-c-controller PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin C_STANDARD 99)
+
+shoal_add_benchmark(shoal_bench_controller SOURCES bench/controller_bench.cpp DEPS shoal_controller)
+
+# Closed-loop tuning checks against the real vehicle physics (a tool, not a test).
+if(TARGET shoal_vehicle)
+  shoal_add_executable(shoal-controller-tune SOURCES tools/tune_main.cpp DEPS shoal_controller shoal_vehicle)
+  target_compile_definitions(shoal-controller-tune PRIVATE SHOAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -1,0 +1,82 @@
+#pragma once
+// The controller core's input and output: plain value types that mirror the
+// LCM messages shoal::vehicle_state_t (STATE) and shoal::vehicle_command_t
+// (COMMAND) field for field, minus the protocol bookkeeping (run_id, seq,
+// sender) and minus the ground truth, which a controller must never see.
+// node.hpp copies to and from LCM; nothing else in the core knows LCM.
+//
+// Frames and units as on the wire: world NED, body FRD, angles rad, roll-
+// pitch-yaw ZYX, sim time in integer microseconds (utime).
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace shoal::controller {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kDegToRad = kPi / 180.0;
+
+// One modem frame (acoustic_message_t).
+struct ModemMessage {
+  std::int64_t utime{0};        // receive: sim time fully arrived, us; send: ignored (the vehicle stamps it)
+  std::int32_t src_address{-1}; // sender's modem address (receive only)
+  std::int32_t dst_address{-1}; // receiver's modem address; -1 = broadcast
+  std::int64_t message_id{0};   // sender-unique id
+  std::string payload;          // bytes (Shoal's own missions use ASCII, see behaviours.hpp)
+  double range_m{0.0};          // receive only: range at arrival, m
+};
+
+// One DAT ping result (dat_fix_t), in the requester's body frame at arrival.
+struct DatFix {
+  std::int64_t utime{0};         // reply fully arrived, us
+  std::int64_t ping_utime{0};    // ping sent, us
+  std::int32_t target_address{-1};
+  bool valid{false};             // false: timeout / no reply (the rest undefined)
+  double range_m{0.0};           // slant range, m
+  double azimuth_rad{0.0};       // + starboard
+  double elevation_rad{0.0};     // + down
+};
+
+// What the vehicle's own sensors report at a window start (vehicle_state_t).
+struct Input {
+  std::int64_t utime{0};         // sim time, us: the controller's only clock
+  std::int64_t window_us{0};     // length of the window this STATE opens, us
+  double depth_m{0.0};           // pressure depth, + down
+  std::array<double, 3> rpy_rad{};        // AHRS roll, pitch, yaw (ZYX)
+  std::array<double, 3> w_body_radps{};   // AHRS angular rate, FRD
+  bool dvl_bottom_lock{false};
+  std::array<double, 3> dvl_v_body_mps{}; // over ground (bottom lock) or through water, FRD
+  double altitude_m{kNaN};
+  bool gps_valid{false};
+  double gps_lat_deg{0.0};
+  double gps_lon_deg{0.0};
+  double prop_omega_radps{0.0};  // actuator feedback
+  double rudder_rad{0.0};
+  double elevator_rad{0.0};
+  double mass_position_m{0.0};
+  double vbs_volume_m3{kNaN};
+  bool drop_weight_released{false};
+  double battery_charge_ah{kNaN};
+  std::int32_t modem_address{-1};  // this vehicle's modem address
+  std::vector<ModemMessage> rx;    // modem frames that arrived by utime
+  std::vector<DatFix> dat;         // DAT results that arrived by utime
+};
+
+// The command for the window [utime, utime + window) (vehicle_command_t).
+struct Output {
+  std::int64_t utime{0};           // = Input::utime it answers
+  double prop_omega_radps{0.0};    // + forward thrust
+  double rudder_rad{0.0};          // + yaw to starboard
+  double elevator_rad{0.0};        // + nose down
+  double mass_position_m{0.0};     // + forward (nose down)
+  double vbs_volume_m3{500e-6};    // VBS setpoint
+  bool drop_weight{false};         // true = release (irreversible)
+  std::vector<ModemMessage> tx;    // frames to send now
+  std::int32_t dat_ping_target{-1};  // DAT-ping this address now; -1 = none
+  std::vector<std::string> events; // "key=value key=value", see missions.hpp
+};
+
+}  // namespace shoal::controller

@@ -1,0 +1,133 @@
+#include "shoal/controller/node.hpp"
+
+#include <shoal/abort_t.hpp>
+#include <shoal/run_end_t.hpp>
+
+namespace shoal::controller {
+
+Input ToInput(const shoal::vehicle_state_t& s) {
+  Input in;
+  in.utime = s.utime;
+  in.window_us = s.window_us;
+  in.depth_m = s.depth_m;
+  for (int i = 0; i < 3; ++i) {
+    in.rpy_rad[i] = s.rpy_rad[i];
+    in.w_body_radps[i] = s.w_body_radps[i];
+    in.dvl_v_body_mps[i] = s.dvl_v_body_mps[i];
+  }
+  in.dvl_bottom_lock = s.dvl_bottom_lock;
+  in.altitude_m = s.altitude_m;
+  in.gps_valid = s.gps_valid;
+  in.gps_lat_deg = s.gps_lat_deg;
+  in.gps_lon_deg = s.gps_lon_deg;
+  in.prop_omega_radps = s.prop_omega_radps;
+  in.rudder_rad = s.rudder_rad;
+  in.elevator_rad = s.elevator_rad;
+  in.mass_position_m = s.mass_position_m;
+  in.vbs_volume_m3 = s.vbs_volume_m3;
+  in.drop_weight_released = s.drop_weight_released;
+  in.battery_charge_ah = s.battery_charge_ah;
+  in.modem_address = s.modem_address;
+  for (const auto& m : s.rx) {
+    ModemMessage r;
+    r.utime = m.utime;
+    r.src_address = m.src_address;
+    r.dst_address = m.dst_address;
+    r.message_id = m.message_id;
+    r.payload.assign(m.payload.begin(), m.payload.end());
+    r.range_m = m.range_m;
+    in.rx.push_back(std::move(r));
+  }
+  for (const auto& d : s.dat) {
+    DatFix f;
+    f.utime = d.utime;
+    f.ping_utime = d.ping_utime;
+    f.target_address = d.target_address;
+    f.valid = d.valid;
+    f.range_m = d.range_m;
+    f.azimuth_rad = d.azimuth_rad;
+    f.elevation_rad = d.elevation_rad;
+    in.dat.push_back(f);
+  }
+  return in;
+}
+
+shoal::vehicle_command_t ToCommand(const Output& o, const std::string& run_id, const std::string& sender,
+                                   std::int64_t seq) {
+  shoal::vehicle_command_t c{};
+  c.utime = o.utime;
+  c.run_id = run_id;
+  c.sender = sender;
+  c.seq = seq;
+  c.prop_omega_radps = o.prop_omega_radps;
+  c.rudder_rad = o.rudder_rad;
+  c.elevator_rad = o.elevator_rad;
+  c.mass_position_m = o.mass_position_m;
+  c.vbs_volume_m3 = o.vbs_volume_m3;
+  c.drop_weight = o.drop_weight;
+  for (const auto& m : o.tx) {
+    shoal::acoustic_message_t t{};
+    t.utime = o.utime;
+    t.src_address = -1;  // filled by the vehicle
+    t.dst_address = m.dst_address;
+    t.message_id = m.message_id;
+    t.payload.assign(m.payload.begin(), m.payload.end());
+    t.size = static_cast<std::int32_t>(t.payload.size());
+    t.range_m = 0.0;
+    c.tx.push_back(std::move(t));
+  }
+  c.n_tx = static_cast<std::int32_t>(c.tx.size());
+  c.dat_ping_target = o.dat_ping_target;
+  c.events = o.events;
+  c.n_events = static_cast<std::int32_t>(c.events.size());
+  return c;
+}
+
+ControllerNode::ControllerNode(runtime::Bus& bus, std::string vehicle, ControllerConfig config,
+                               const world::Geodetic& origin, std::string run_id)
+    : bus_(bus),
+      vehicle_(std::move(vehicle)),
+      sender_(vehicle_ + ".controller"),
+      run_id_(std::move(run_id)),
+      core_(std::move(config), origin) {
+  bus_.Subscribe<shoal::vehicle_state_t>(StateChannel(vehicle_),
+                                         [this](const shoal::vehicle_state_t& s, const std::string&) { HandleState(s); });
+  bus_.Subscribe<shoal::run_end_t>("SHOAL_RUN_END", [this](const shoal::run_end_t& e, const std::string&) {
+    HandleEnd(e.run_id, e.aborted, e.reason);
+  });
+  bus_.Subscribe<shoal::abort_t>("SHOAL_ABORT", [this](const shoal::abort_t& a, const std::string&) {
+    HandleEnd(a.run_id, true, a.reason);
+  });
+}
+
+void ControllerNode::HandleEnd(const std::string& run_id, bool aborted, const std::string& reason) {
+  if (run_id_.empty() || run_id != run_id_ || ended_) return;
+  ended_ = true;
+  aborted_ = aborted;
+  end_reason_ = reason;
+}
+
+void ControllerNode::HandleState(const shoal::vehicle_state_t& s) {
+  if (ended_) return;
+  if (run_id_.empty()) run_id_ = s.run_id;
+  if (s.run_id != run_id_) return;  // another run on the same bus
+  if (auto it = sent_.find(s.utime); it != sent_.end()) {
+    ++repeats_;
+    bus_.Publish(CommandChannel(vehicle_), it->second);
+    return;
+  }
+  const std::optional<Output> out = core_.Step(ToInput(s));
+  if (!out) {
+    ++stale_;
+    return;
+  }
+  const shoal::vehicle_command_t cmd = ToCommand(*out, run_id_, sender_, ++seq_);
+  sent_.emplace(s.utime, cmd);
+  while (sent_.size() > ControllerCore::kCacheDepth) sent_.erase(sent_.begin());
+  bus_.Publish(CommandChannel(vehicle_), cmd);
+  if (on_event_) {
+    for (const auto& e : out->events) on_event_(out->utime, vehicle_, e);
+  }
+}
+
+}  // namespace shoal::controller

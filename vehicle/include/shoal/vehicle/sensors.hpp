@@ -1,0 +1,116 @@
+#pragma once
+// Sensor models (pure: no clock, no files). Each sensor samples on its own
+// period grid (sample times k * 1/rate_hz in integer microseconds) and holds
+// its last reading in between; noise comes only from shoal::world::CounterRng
+// keyed by (seed, vehicle name, sensor name) and drawn at (utime, index), so a
+// reading is a pure function of the truth and the sim time.
+//  - depth: depth of the reference point + N(0, depth_noise_m).
+//  - AHRS: rpy + attitude noise, body rates + gyro noise, specific force
+//    f = a - g (body FRD; at rest (0, 0, -g)) + accel noise.
+//  - DVL: 4 Janus beams at dvl_beam_angle_rad from body +z, azimuths 45, 135,
+//    225, 315 deg. Each beam is a ray from the DVL head through
+//    Seabed::RayRange; bottom lock when >= 3 beams hit within [min, max]
+//    range. Each beam measures its radial velocity (over ground when locked,
+//    through the water otherwise) + per-beam noise; the 3D velocity at the
+//    head is their least-squares solution. The noise parameter is the
+//    resulting per-axis horizontal sigma (how DVL specs quote it); the
+//    vertical axis comes out smaller (sigma sqrt(sum b_x^2 / sum b_z^2)).
+//    Altitude = mean vertical extent of the locked beams.
+//  - GPS: a fix only while the depth is <= gps_max_depth_m, N(0, gps_noise_m)
+//    per horizontal axis, converted to lat/lon by the scenario's LocalFrame.
+//  - science: temperature, salinity, chlorophyll and current from the
+//    WaterSample (the environment server's values at the vehicle).
+//  - actuator feedback and battery: every update.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string_view>
+
+#include "shoal/vehicle/actuators.hpp"
+#include "shoal/vehicle/params.hpp"
+#include "shoal/vehicle/vehicle_sim.hpp"
+#include "shoal/world/geodesy.hpp"
+#include "shoal/world/random.hpp"
+
+namespace shoal::world {
+class Seabed;
+}
+
+namespace shoal::vehicle {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Field for field the sensor part of lcmtypes/vehicle_state_t.lcm (same
+// names, units and frames); the node copies it into the message.
+struct SensorReadings {
+  std::int64_t utime{0};                                  // us
+  double depth_m{0.0};                                    // + down
+  Eigen::Vector3d rpy_rad{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d w_body_radps{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d a_body_mps2{Eigen::Vector3d::Zero()};   // specific force
+  bool dvl_bottom_lock{false};
+  Eigen::Vector3d dvl_v_body_mps{Eigen::Vector3d::Zero()};
+  double altitude_m{kNaN};                                // only with bottom lock
+  bool gps_valid{false};
+  double gps_lat_deg{kNaN};
+  double gps_lon_deg{kNaN};
+  double prop_omega_radps{0.0};
+  double rudder_rad{0.0};
+  double elevator_rad{0.0};
+  double mass_position_m{0.0};
+  double vbs_volume_m3{0.0};
+  bool drop_weight_released{false};
+  double battery_charge_ah{0.0};
+  double battery_voltage_v{0.0};
+  double temperature_degc{kNaN};
+  double salinity_psu{kNaN};
+  double chlorophyll_ugpl{kNaN};
+  Eigen::Vector3d current_ned_mps{Eigen::Vector3d::Zero()};
+  double seabed_depth_m{kNaN};
+};
+
+struct DvlReading {
+  bool bottom_lock{false};
+  Eigen::Vector3d v_body_mps{Eigen::Vector3d::Zero()};  // at the DVL head
+  double altitude_m{kNaN};
+  std::array<double, 4> beam_range_m{kNaN, kNaN, kNaN, kNaN};  // NaN = no return
+};
+
+// Unit beam directions in the body frame.
+std::array<Eigen::Vector3d, 4> DvlBeamDirections(const SensorParams& s);
+
+// One DVL ping at utime (seabed may be null: water track only).
+DvlReading MeasureDvl(const SensorParams& s, const TruthState& truth, const world::Seabed* seabed,
+                      const world::CounterRng& rng, std::int64_t utime);
+
+class SensorSuite {
+ public:
+  SensorSuite(const VehicleParams& params, std::uint64_t seed, std::string_view vehicle_name,
+              const world::LocalFrame& frame);
+
+  // Samples every sensor due at `utime` and returns all readings (held ones
+  // for sensors not due). utime must not decrease.
+  const SensorReadings& Update(std::int64_t utime, const TruthState& truth, const ActuatorState& actuators,
+                               const BatteryState& battery, const WaterSample& water, const world::Seabed* seabed);
+
+  const SensorReadings& readings() const { return readings_; }
+  const DvlReading& last_dvl() const { return dvl_; }
+
+ private:
+  struct Schedule {
+    std::int64_t period_us{1};
+    std::int64_t next_us{std::numeric_limits<std::int64_t>::min()};
+    bool Due(std::int64_t utime);
+  };
+
+  double gravity_mps2_;
+  SensorParams s_;
+  world::LocalFrame frame_;
+  world::CounterRng depth_rng_, ahrs_rng_, dvl_rng_, gps_rng_;
+  Schedule depth_, ahrs_, dvl_sched_, gps_, science_;
+  SensorReadings readings_;
+  DvlReading dvl_;
+};
+
+}  // namespace shoal::vehicle

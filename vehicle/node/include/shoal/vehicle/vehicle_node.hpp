@@ -1,0 +1,109 @@
+#pragma once
+// The vehicle node: binds one VehicleSim to the time protocol.
+//
+// Window k = [t0, t1):
+//   1. (acoustics present, t0 > 0) wait for <v>.ACOMMS stamped t0;
+//   2. sample the water at the vehicle (may wait for the environment server);
+//   3. publish <v>.STATE(t0) (sensors, acoustic inbox, truth), re-sent until
+//      the controller's <v>.COMMAND(t0) arrives (zero-order hold);
+//   4. integrate fixed substeps to t1, sampling the water and making sure the
+//      seabed under the vehicle is loaded before each substep (either may
+//      suspend the window until the data arrives: results never depend on
+//      when it did);
+//   5. (acoustics present) publish <v>.NAV(t1): poses at t0 and t1 and the
+//      frames asked for at t0; DONE(k) with next_needed = t1 + one tick.
+// Handlers only store; every stage runs from the event that completes it.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <shoal/acoustic_delivery_t.hpp>
+#include <shoal/vehicle_command_t.hpp>
+#include <shoal/vehicle_nav_t.hpp>
+#include <shoal/vehicle_state_t.hpp>
+
+#include "shoal/runtime/participant.hpp"
+#include "shoal/runtime/scenario.hpp"
+#include "shoal/runtime/stamped.hpp"
+#include "shoal/vehicle/sensors.hpp"
+#include "shoal/vehicle/vehicle_sim.hpp"
+#include "shoal/vehicle/vehicle_spec.hpp"
+#include "shoal/vehicle/water.hpp"
+#include "shoal/world/geodesy.hpp"
+#include "shoal/world/seabed.hpp"
+
+namespace shoal::world {
+class TiledSeabed;
+}
+
+namespace shoal::vehicle {
+
+struct VehicleNodeOptions {
+  std::string run_id;
+  std::uint64_t seed{1};
+  runtime::ProtocolTiming timing;
+  bool acoustics{false};            // an acoustics node takes part: publish NAV, wait for ACOMMS
+  bool kill_exits_process{false};   // a `kill` fault ends the process (distributed) instead of going mute
+};
+
+class VehicleNode {
+ public:
+  VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, const VehicleSpec& spec,
+              VehicleNodeOptions options, std::unique_ptr<WaterField> water);
+  ~VehicleNode();
+
+  void Poll(runtime::WallClock::time_point now);
+  runtime::Participant& participant() { return participant_; }
+  bool ended() const { return participant_.ended() || muted_; }
+  const VehicleSim& sim() const { return sim_; }
+
+ private:
+  enum class Stage { kIdle, kAcomms, kWater0, kCommand, kIntegrate };
+
+  void StartWindow(const runtime::Window& w);
+  void Advance();  // runs stages until one must wait
+  bool StageAcomms();
+  bool StageWater0();
+  bool StageCommand();
+  bool StageIntegrate();
+  void PublishState();
+  void EnsureSeabed();
+  void ApplyFaults(std::int64_t utime);
+  std::uint64_t StateHash() const;
+  shoal::vehicle_pose_t Pose(std::int64_t utime) const;
+
+  runtime::Bus& bus_;
+  VehicleSpec spec_;
+  VehicleNodeOptions opt_;
+  runtime::Participant participant_;
+  VehicleParams params_;
+  world::LocalFrame frame_;
+  std::unique_ptr<world::Seabed> flat_seabed_;
+  std::unique_ptr<world::TiledSeabed> tiled_seabed_;
+  const world::Seabed* seabed_{nullptr};
+  VehicleSim sim_;
+  SensorSuite sensors_;
+  std::unique_ptr<WaterField> water_;
+  std::int64_t window_utime_;
+  std::int64_t substep_utime_;
+  std::vector<runtime::FaultSpec> faults_;
+  std::size_t next_fault_{0};
+  bool muted_{false};
+
+  runtime::Inbox<shoal::acoustic_delivery_t> acomms_;
+  runtime::Inbox<shoal::vehicle_command_t> commands_;
+  runtime::StreamCache<shoal::vehicle_nav_t> nav_out_;
+
+  Stage stage_{Stage::kIdle};
+  runtime::Window window_;
+  WaterSample water_now_;
+  ActuatorCommand cmd_;
+  shoal::vehicle_command_t command_msg_;
+  shoal::vehicle_state_t state_msg_;
+  shoal::vehicle_pose_t pose_t0_;
+  std::int64_t substep_t_{0};
+  std::int64_t state_seq_{0};
+  runtime::WallClock::time_point next_state_resend_{};
+};
+
+}  // namespace shoal::vehicle

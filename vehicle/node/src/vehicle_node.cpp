@@ -1,0 +1,297 @@
+#include "shoal/vehicle/vehicle_node.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "shoal/vehicle/model_loader.hpp"
+#include "shoal/world/random.hpp"
+#include "shoal/world/tile_source.hpp"
+#include "shoal/world/tiled_seabed.hpp"
+
+namespace shoal::vehicle {
+namespace {
+
+// Seabed that a substep may query: the DVL's slant range (80 m at 30 deg
+// from vertical reaches 40 m sideways), one substep of motion and a margin.
+constexpr double kSeabedRadius_m = 80.0 * 0.5 + 10.0;
+
+InitialState Initial(const VehicleSpec& s) {
+  InitialState i;
+  i.p_ned_m = s.p_ned_m;
+  i.rpy_rad = s.rpy_rad;
+  i.v_body_mps = {s.speed_mps, 0.0, 0.0};
+  return i;
+}
+
+std::uint64_t Bits(double x) {
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+}  // namespace
+
+VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, const VehicleSpec& spec,
+                         VehicleNodeOptions options, std::unique_ptr<WaterField> water)
+    : bus_(bus),
+      spec_(spec),
+      opt_(std::move(options)),
+      participant_(bus, spec.name, "vehicle", opt_.run_id, opt_.timing),
+      params_(LoadVehicleModel(spec.model_file)),
+      frame_({scenario.world.origin_lat_deg, scenario.world.origin_lon_deg, 0.0}),
+      sim_(params_, Initial(spec)),
+      sensors_(params_, opt_.seed, spec.name, frame_),
+      water_(std::move(water)),
+      window_utime_(scenario.window_utime),
+      substep_utime_(scenario.substep_utime),
+      faults_(scenario.FaultsFor(spec.name, {"thrust_factor", "kill"})),
+      acomms_(bus, spec.name + ".ACOMMS", opt_.run_id, &participant_.stats(), [this] { Advance(); }, opt_.timing),
+      commands_(bus, spec.name + ".COMMAND", opt_.run_id, &participant_.stats(), [this] { Advance(); }, opt_.timing),
+      nav_out_(bus, spec.name + ".NAV", opt_.run_id) {
+  if (!scenario.world.bathymetry.empty()) {
+    auto source = std::make_shared<world::FileTileSource>(scenario.Resolve(scenario.world.bathymetry));
+    world::TileCacheParams cp;
+    cp.background_loading = false;  // loads happen inside Ensure, between substeps
+    tiled_seabed_ = std::make_unique<world::TiledSeabed>(source->ReadIndex(), source, frame_.origin(), cp);
+    seabed_ = tiled_seabed_.get();
+  } else {
+    flat_seabed_ = std::make_unique<world::FlatSeabed>(scenario.world.seabed_depth_m);
+    seabed_ = flat_seabed_.get();
+  }
+  EnsureSeabed();
+  sim_.SetSeabed(seabed_);
+  water_->OnReady([this] { Advance(); });
+  participant_.OnWindow([this](const runtime::Window& w) { StartWindow(w); });
+}
+
+VehicleNode::~VehicleNode() = default;
+
+void VehicleNode::EnsureSeabed() {
+  if (!tiled_seabed_) return;
+  const auto p = sim_.truth().p_ned_m;
+  tiled_seabed_->Ensure(p.x(), p.y(), kSeabedRadius_m);
+}
+
+void VehicleNode::StartWindow(const runtime::Window& w) {
+  if (muted_) return;
+  window_ = w;
+  stage_ = opt_.acoustics && w.t0_utime > 0 ? Stage::kAcomms : Stage::kWater0;
+  if (stage_ == Stage::kAcomms) acomms_.Want(w.t0_utime, runtime::WallClock::now());
+  Advance();
+}
+
+void VehicleNode::Advance() {
+  if (muted_ || !participant_.in_window()) return;
+  for (;;) {
+    bool go = false;
+    switch (stage_) {
+      case Stage::kIdle: return;
+      case Stage::kAcomms: go = StageAcomms(); break;
+      case Stage::kWater0: go = StageWater0(); break;
+      case Stage::kCommand: go = StageCommand(); break;
+      case Stage::kIntegrate: go = StageIntegrate(); break;
+    }
+    if (!go) return;
+  }
+}
+
+bool VehicleNode::StageAcomms() {
+  if (!acomms_.Has(window_.t0_utime)) {
+    participant_.SetWaitingOn(acomms_.channel());
+    return false;
+  }
+  acomms_.Satisfied();
+  stage_ = Stage::kWater0;
+  return true;
+}
+
+bool VehicleNode::StageWater0() {
+  if (!water_->Sample(sim_.truth().p_ned_m, window_.t0_utime, &water_now_)) {
+    participant_.SetWaitingOn("environment (water at " + spec_.name + ")");
+    return false;
+  }
+  PublishState();
+  commands_.Want(window_.t0_utime, runtime::WallClock::now());
+  stage_ = Stage::kCommand;
+  return true;
+}
+
+void VehicleNode::PublishState() {
+  const TruthState truth = sim_.truth();
+  const SensorReadings& r =
+      sensors_.Update(window_.t0_utime, truth, sim_.actuators(), sim_.battery(), water_now_, seabed_);
+  shoal::vehicle_state_t& m = state_msg_;
+  m = shoal::vehicle_state_t{};
+  m.utime = window_.t0_utime;
+  m.run_id = opt_.run_id;
+  m.vehicle = spec_.name;
+  m.seq = state_seq_++;
+  m.window_us = window_.t1_utime - window_.t0_utime;
+  m.depth_m = r.depth_m;
+  for (int i = 0; i < 3; ++i) {
+    m.rpy_rad[i] = r.rpy_rad[i];
+    m.w_body_radps[i] = r.w_body_radps[i];
+    m.a_body_mps2[i] = r.a_body_mps2[i];
+    m.dvl_v_body_mps[i] = r.dvl_v_body_mps[i];
+    m.current_ned_mps[i] = r.current_ned_mps[i];
+  }
+  m.dvl_bottom_lock = r.dvl_bottom_lock;
+  m.altitude_m = r.altitude_m;
+  m.gps_valid = r.gps_valid;
+  m.gps_lat_deg = r.gps_lat_deg;
+  m.gps_lon_deg = r.gps_lon_deg;
+  m.prop_omega_radps = r.prop_omega_radps;
+  m.rudder_rad = r.rudder_rad;
+  m.elevator_rad = r.elevator_rad;
+  m.mass_position_m = r.mass_position_m;
+  m.vbs_volume_m3 = r.vbs_volume_m3;
+  m.drop_weight_released = r.drop_weight_released;
+  m.battery_charge_ah = r.battery_charge_ah;
+  m.battery_voltage_v = r.battery_voltage_v;
+  m.temperature_degc = r.temperature_degc;
+  m.salinity_psu = r.salinity_psu;
+  m.chlorophyll_ugpl = r.chlorophyll_ugpl;
+  m.seabed_depth_m = r.seabed_depth_m;
+  m.modem_address = spec_.modem_address;
+  if (const auto* d = acomms_.Get(window_.t0_utime)) {
+    m.rx = d->rx;
+    m.n_rx = static_cast<std::int32_t>(m.rx.size());
+    m.dat = d->dat;
+    m.n_dat = static_cast<std::int32_t>(m.dat.size());
+    acomms_.DropBefore(window_.t0_utime);
+  }
+  auto& t = m.truth;
+  t.utime = truth.utime;
+  for (int i = 0; i < 3; ++i) {
+    t.p_ned_m[i] = truth.p_ned_m[i];
+    t.rpy_rad[i] = truth.rpy_rad[i];
+    t.v_body_mps[i] = truth.v_body_mps[i];
+    t.w_body_radps[i] = truth.w_body_radps[i];
+    t.v_water_body_mps[i] = truth.v_water_body_mps[i];
+  }
+  const auto g = frame_.ToGeodetic({truth.p_ned_m.x(), truth.p_ned_m.y(), 0.0});
+  t.lat_deg = g.lat_deg;
+  t.lon_deg = g.lon_deg;
+  t.depth_m = truth.depth_m();
+  pose_t0_ = Pose(window_.t0_utime);
+  bus_.Publish(spec_.name + ".STATE", m);
+  next_state_resend_ = runtime::WallClock::now() + opt_.timing.resend_after;
+}
+
+bool VehicleNode::StageCommand() {
+  const shoal::vehicle_command_t* c = commands_.Get(window_.t0_utime);
+  if (!c) {
+    participant_.SetWaitingOn(commands_.channel());
+    return false;
+  }
+  commands_.Satisfied();
+  command_msg_ = *c;
+  commands_.DropBefore(window_.t0_utime + 1);
+  cmd_.prop_omega_radps = c->prop_omega_radps;
+  cmd_.rudder_rad = c->rudder_rad;
+  cmd_.elevator_rad = c->elevator_rad;
+  cmd_.mass_position_m = c->mass_position_m;
+  cmd_.vbs_volume_m3 = c->vbs_volume_m3;
+  cmd_.drop_weight_released = cmd_.drop_weight_released || c->drop_weight != 0;
+  substep_t_ = window_.t0_utime;
+  participant_.SetWaitingOn("");
+  stage_ = Stage::kIntegrate;
+  return true;
+}
+
+void VehicleNode::ApplyFaults(std::int64_t utime) {
+  while (next_fault_ < faults_.size() && faults_[next_fault_].at_utime <= utime) {
+    const auto& f = faults_[next_fault_++];
+    if (f.kind == "thrust_factor") sim_.SetThrustFactor(f.value);
+    if (f.kind == "kill") {
+      if (opt_.kill_exits_process) std::_Exit(9);
+      muted_ = true;  // embedded: the node falls silent, as a dead process would
+    }
+  }
+}
+
+bool VehicleNode::StageIntegrate() {
+  const double dt_s = static_cast<double>(substep_utime_) * 1e-6;
+  while (substep_t_ < window_.t1_utime) {
+    ApplyFaults(substep_t_);
+    if (muted_) return false;
+    WaterSample w;
+    if (!water_->Sample(sim_.truth().p_ned_m, substep_t_, &w)) {
+      participant_.SetWaitingOn("environment (water at " + spec_.name + ")");
+      return false;
+    }
+    EnsureSeabed();
+    // The last substep of a window may be shorter when windows are not a
+    // multiple of the substep (next-event scheduling).
+    const std::int64_t step = std::min(substep_utime_, window_.t1_utime - substep_t_);
+    sim_.Step(cmd_, w, step == substep_utime_ ? dt_s : static_cast<double>(step) * 1e-6);
+    water_now_ = w;
+    substep_t_ += step;
+  }
+  if (opt_.acoustics) {
+    shoal::vehicle_nav_t nav{};
+    nav.utime = window_.t1_utime;
+    nav.run_id = opt_.run_id;
+    nav.sender = spec_.name;
+    nav.seq = window_.index;
+    nav.modem_address = spec_.modem_address;
+    nav.pose_t0 = pose_t0_;
+    nav.pose_t1 = Pose(window_.t1_utime);
+    nav.temperature_degc = water_now_.temperature_degc;
+    nav.salinity_psu = water_now_.salinity_psu;
+    nav.tx = command_msg_.tx;
+    for (auto& f : nav.tx) {
+      f.utime = window_.t0_utime;
+      f.src_address = spec_.modem_address;
+      f.size = static_cast<std::int32_t>(f.payload.size());
+    }
+    nav.n_tx = static_cast<std::int32_t>(nav.tx.size());
+    nav.dat_ping_target = command_msg_.dat_ping_target;
+    nav_out_.Publish(nav);
+  }
+  stage_ = Stage::kIdle;
+  participant_.Finish(window_.t1_utime + window_utime_, StateHash());
+  return false;
+}
+
+shoal::vehicle_pose_t VehicleNode::Pose(std::int64_t utime) const {
+  const TruthState t = sim_.truth();
+  shoal::vehicle_pose_t p{};
+  p.utime = utime;
+  const Eigen::Vector3d v_ned = t.r_ned_from_body * t.v_body_mps;
+  for (int i = 0; i < 3; ++i) {
+    p.p_ned_m[i] = t.p_ned_m[i];
+    p.rpy_rad[i] = t.rpy_rad[i];
+    p.v_ned_mps[i] = v_ned[i];
+  }
+  return p;
+}
+
+std::uint64_t VehicleNode::StateHash() const {
+  const TruthState t = sim_.truth();
+  std::uint64_t h = world::HashName(spec_.name);
+  for (int i = 0; i < 3; ++i) {
+    h = world::Mix64(h ^ Bits(t.p_ned_m[i]));
+    h = world::Mix64(h ^ Bits(t.rpy_rad[i]));
+    h = world::Mix64(h ^ Bits(t.v_body_mps[i]));
+    h = world::Mix64(h ^ Bits(t.w_body_radps[i]));
+  }
+  return h;
+}
+
+void VehicleNode::Poll(runtime::WallClock::time_point now) {
+  if (muted_) return;
+  participant_.Poll(now);
+  water_->Poll();
+  acomms_.Poll(now, spec_.name);
+  // The controller is a black box: a STATE it did not answer is re-sent
+  // (it answers a repeat with its cached COMMAND).
+  if (stage_ == Stage::kCommand && now >= next_state_resend_) {
+    bus_.Publish(spec_.name + ".STATE", state_msg_);
+    ++participant_.stats().resends_requested;
+    next_state_resend_ = now + opt_.timing.resend_after;
+  }
+}
+
+}  // namespace shoal::vehicle
