@@ -2,8 +2,9 @@
 # (processes or one memq process), records the run, writes the summary; the
 # `shoal` CLI. Components register their node kinds and subcommands here.
 shoal_add_library(shoal_launcher
-  SOURCES src/nodes.cpp src/recorder.cpp src/run.cpp src/summary.cpp src/bench.cpp src/cli.cpp src/mission_log.cpp src/component_nodes.cpp
+  SOURCES src/nodes.cpp src/recorder.cpp src/run.cpp src/summary.cpp src/bench.cpp src/cli.cpp src/mission_log.cpp src/component_nodes.cpp src/regress.cpp
   DEPS shoal_orchestrator shoal_runtime shoal_vehicle_node)
 
 shoal_add_executable(shoal SOURCES src/shoal_main.cpp DEPS shoal_launcher shoal_bathymetry)
+target_compile_definitions(shoal PRIVATE SHOAL_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 add_dependencies(shoal shoal-orchestrator shoal-testnode shoal-vehicle)

@@ -112,13 +112,19 @@ std::string Scenario::Resolve(const std::string& relative) const {
 Scenario ParseScenario(const ConfigNode& root) {
   root.AllowKeys({"name", "description", "seed", "duration_s", "window_s", "max_window_s", "substep_s",
                   "world", "orchestrator", "participants", "vehicles", "acoustics", "environment",
-                  "faults", "assertions"});
+                  "faults", "assertions", "tags"});
   Scenario s;
   s.file = root.file();
   const auto slash = s.file.find_last_of('/');
   s.dir = slash == std::string::npos ? "." : s.file.substr(0, slash);
   s.name = root.String("name", Stem(s.file));
   s.seed = static_cast<std::uint64_t>(root.Int("seed", 0, INT64_MAX, 1));
+  if (auto tags = root.OptionalChild("tags")) {
+    for (const auto& t : tags->Items()) {
+      if (!t.yaml().IsScalar()) t.Fail("", "must be a word");
+      s.tags.push_back(t.yaml().Scalar());
+    }
+  }
   s.duration_utime = SecondsToUtime(root.Double("duration_s", 1e-3, 1e7));
   s.window_utime = SecondsToUtime(root.Double("window_s", 1e-3, 60.0, 0.2));
   s.max_window_utime = SecondsToUtime(root.Double("max_window_s", 1e-3, 3600.0, static_cast<double>(s.window_utime) * 1e-6));

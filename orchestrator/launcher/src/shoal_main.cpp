@@ -11,8 +11,10 @@
 
 #include "shoal/launcher/bench.hpp"
 #include "shoal/launcher/cli.hpp"
+#include "shoal/launcher/regress.hpp"
 #include "shoal/launcher/run.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/vehicle/openloop.hpp"
 #include "shoal/world/tiler.hpp"
 
 namespace {
@@ -157,12 +159,14 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   launcher::ExtraCommands() = {
       {"tiles", [](int c, char** v) { return world::TilesMain(c, v); }},
+      {"openloop", [](int c, char** v) { return vehicle::OpenLoopMain(c, v); }},
   };
   try {
     if (cmd == "run") return RunMain(argc, argv);
     if (cmd == "bench") return launcher::BenchMain(argc, argv, BinDir());
     if (cmd == "replay") return ReplayMain(argc, argv);
     if (cmd == "report") return ReportMain(argc, argv);
+    if (cmd == "regress") return launcher::RegressMain(argc, argv, BinDir(), SHOAL_SCENARIO_DIR);
     for (const auto& [name, fn] : launcher::ExtraCommands()) {
       if (cmd == name) return fn(argc - 1, argv + 1);
     }

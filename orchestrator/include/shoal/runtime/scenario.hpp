@@ -50,6 +50,7 @@ struct Scenario {
   std::string file;                 // path as given
   std::string dir;                  // directory of the file (relative paths resolve here)
   std::string name;                 // scenario name (file stem by default)
+  std::vector<std::string> tags;    // e.g. "fast" (shoal regress --tag fast runs those)
   std::uint64_t seed{1};
   std::int64_t duration_utime{60'000'000};
   std::int64_t window_utime{200'000};      // controller tick, us
