@@ -22,6 +22,9 @@ add_subdirectory(lcmtypes)
 add_subdirectory(world)
 add_subdirectory(orchestrator)   # runtime (bottom) and launcher (top) targets
 add_subdirectory(environment)
+if(EXISTS ${CMAKE_SOURCE_DIR}/environment/tiles/CMakeLists.txt)
+  add_subdirectory(environment/tiles)    # bathymetry tiles over LCM
+endif()
 add_subdirectory(acoustics)
 add_subdirectory(vehicle)
 add_subdirectory(vehicle/node)           # the vehicle node: VehicleSim on the time protocol
