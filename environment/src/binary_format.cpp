@@ -144,7 +144,8 @@ Grid MapBinary(const std::string& path, const MapOptions& options) {
   std::memcpy(&h, bytes, sizeof h);
   auto corrupt = [&](const std::string& why) { return EnvironmentError(path + ": corrupt header: " + why); };
   if (std::memcmp(h.magic, kBinaryMagic, sizeof h.magic) != 0) {
-    throw EnvironmentError(path + ": not a Shoal environment binary (bad magic; convert with 'shoal-environment convert')");
+    throw EnvironmentError(path +
+                           ": not a Shoal environment binary (bad magic; convert with 'shoal-environment convert')");
   }
   if (h.endian_check != kBinaryEndianCheck) throw corrupt("byte order mark does not match this machine");
   if (h.version != kBinaryVersion) {
@@ -157,7 +158,8 @@ Grid MapBinary(const std::string& path, const MapOptions& options) {
   std::uint64_t points = 1;
   const char* axis_names[4] = {"time", "depth", "lat", "lon"};
   for (int a = 0; a < 4; ++a) {
-    if (h.axis_len[a] == 0 || h.axis_len[a] > (1u << 30) || points > (std::numeric_limits<std::uint64_t>::max() >> 31)) {
+    const bool overflow = points > (std::numeric_limits<std::uint64_t>::max() >> 31);
+    if (h.axis_len[a] == 0 || h.axis_len[a] > (1u << 30) || overflow) {
       throw corrupt(std::string("axis_len[") + axis_names[a] + "] is " + std::to_string(h.axis_len[a]));
     }
     points *= h.axis_len[a];
@@ -188,10 +190,30 @@ Grid MapBinary(const std::string& path, const MapOptions& options) {
     v.units = r.String("units");
   }
   if (r.remaining() != 0) throw corrupt("metadata has " + std::to_string(r.remaining()) + " unexpected trailing bytes");
+  const double* data = reinterpret_cast<const double*>(bytes + h.data_offset);
+  std::shared_ptr<const void> keeper = map;
+  if (options.huge_pages) {
+    constexpr std::size_t kHuge = 2u << 20;
+    auto anon = std::make_shared<Mapping>();
+    anon->size = (static_cast<std::size_t>(h.data_bytes) + kHuge - 1) / kHuge * kHuge;
+    void* a = ::mmap(nullptr, anon->size + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (a == MAP_FAILED) throw EnvironmentError(path + ": cannot allocate memory for huge pages: " + Errno());
+    // Align to 2 MiB so every huge page is fully used; unmap the slack.
+    const auto raw = reinterpret_cast<std::uintptr_t>(a);
+    const std::uintptr_t aligned = (raw + kHuge - 1) / kHuge * kHuge;
+    if (aligned > raw) ::munmap(a, aligned - raw);
+    if (raw + kHuge > aligned) ::munmap(reinterpret_cast<void*>(aligned + anon->size), raw + kHuge - aligned);
+    anon->addr = reinterpret_cast<void*>(aligned);
+    ::madvise(anon->addr, anon->size, MADV_HUGEPAGE);
+    std::memcpy(anon->addr, data, static_cast<std::size_t>(h.data_bytes));
+    ::mprotect(anon->addr, anon->size, PROT_READ);
+    data = static_cast<const double*>(anon->addr);
+    keeper = anon;
+  }
   try {
     return Grid(Axis("time_s", std::move(axis_values[0])), Axis("depth_m", std::move(axis_values[1])),
                 Axis("lat_deg", std::move(axis_values[2])), Axis("lon_deg", std::move(axis_values[3])),
-                std::move(vars), reinterpret_cast<const double*>(bytes + h.data_offset), map);
+                std::move(vars), data, keeper);
   } catch (const EnvironmentError& e) {
     throw corrupt(e.what());
   }

@@ -89,6 +89,8 @@ int RunSubcommands(const std::vector<Subcommand>& subcommands, int argc, char** 
   return 2;
 }
 
-int EnvironmentMain(int argc, char** argv) { return RunSubcommands(CoreSubcommands(), argc, argv, std::cout, std::cerr); }
+int EnvironmentMain(int argc, char** argv) {
+  return RunSubcommands(CoreSubcommands(), argc, argv, std::cout, std::cerr);
+}
 
 }  // namespace shoal::environment

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string_view>
 #include <vector>
@@ -226,28 +227,36 @@ Grid LoadLrauvCsv(const std::string& path) {
   const std::size_t n[4] = {axes[0].size(), axes[1].size(), axes[2].size(), axes[3].size()};
   const std::size_t points = n[0] * n[1] * n[2] * n[3];
 
-  // Tensor-product check, naming the axis whose values are unevenly used.
-  std::array<std::vector<std::size_t>, 4> index(
-      {std::vector<std::size_t>(coords.size()), std::vector<std::size_t>(coords.size()),
-       std::vector<std::size_t>(coords.size()), std::vector<std::size_t>(coords.size())});
+  // Tensor-product check. An axis one of whose values is used by fewer (or
+  // more) rows than its other values is the irregular one: name it.
+  std::array<std::vector<std::size_t>, 4> index;
   for (std::size_t a = 0; a < 4; ++a) {
+    index[a].resize(coords.size());
     std::vector<std::size_t> count(n[a], 0);
     for (std::size_t r = 0; r < coords.size(); ++r) {
       const auto it = std::lower_bound(axes[a].begin(), axes[a].end(), coords[r][a]);
       index[a][r] = static_cast<std::size_t>(it - axes[a].begin());
       ++count[index[a][r]];
     }
-    const std::size_t expected = points / n[a];
-    for (std::size_t k = 0; k < n[a]; ++k) {
-      if (count[k] != expected) {
-        throw EnvironmentError(path + ": not a full tensor-product grid: axis '" + axis_names[a] + "' value " +
-                               Num(a == 1 ? axes[a][k] * vertical_sign : axes[a][k]) + " appears in " +
-                               std::to_string(count[k]) + " rows, expected " + std::to_string(expected) +
-                               " (one per combination of the other axes, sizes " + std::to_string(n[0]) + " x " +
-                               std::to_string(n[1]) + " x " + std::to_string(n[2]) + " x " + std::to_string(n[3]) +
-                               ")");
-      }
+    std::map<std::size_t, std::size_t> histogram;  // count -> how many values have it
+    for (std::size_t k : count) ++histogram[k];
+    if (histogram.size() == 1) continue;
+    std::size_t mode = 0, best = 0;
+    for (const auto& [c, times] : histogram) {
+      if (times > best) best = times, mode = c;
     }
+    for (std::size_t k = 0; k < n[a]; ++k) {
+      if (count[k] == mode) continue;
+      throw EnvironmentError(path + ": not a full tensor-product grid: axis '" + axis_names[a] + "' value " +
+                             Num(a == 1 ? axes[a][k] * vertical_sign : axes[a][k]) + " appears in " +
+                             std::to_string(count[k]) + " rows, its other values in " + std::to_string(mode));
+    }
+  }
+  if (coords.size() != points) {
+    throw EnvironmentError(path + ": not a full tensor-product grid: " + std::to_string(coords.size()) +
+                           " rows, but axes of " + std::to_string(n[0]) + " times x " + std::to_string(n[1]) +
+                           " depths x " + std::to_string(n[2]) + " lats x " + std::to_string(n[3]) + " lons need " +
+                           std::to_string(points));
   }
   std::vector<double> data(points * nv, kNaN);
   std::vector<std::size_t> row_at(points, 0);  // 1-based line of the row filling each point

@@ -94,7 +94,7 @@ Grid::Grid(Axis time_s, Axis depth_m, Axis lat_deg, Axis lon_deg, std::vector<Va
   Validate(num_values());
 }
 
-void Grid::Validate(std::size_t data_size) const {
+void Grid::Validate(std::size_t data_size) {
   if (variables_.empty()) throw EnvironmentError("grid has no variables");
   if (variables_.size() > static_cast<std::size_t>(kMaxVariables)) {
     throw EnvironmentError("grid has " + std::to_string(variables_.size()) + " variables; at most " +
@@ -106,6 +106,13 @@ void Grid::Validate(std::size_t data_size) const {
   if (data_size != num_values()) {
     throw EnvironmentError("grid data has " + std::to_string(data_size) + " values, axes and variables need " +
                            std::to_string(num_values()));
+  }
+  const std::size_t nv = variables_.size();
+  const std::size_t slo = axes_[kLon].size() > 1 ? nv : 0;
+  const std::size_t sla = axes_[kLat].size() > 1 ? axes_[kLon].size() * nv : 0;
+  const std::size_t sd = axes_[kDepth].size() > 1 ? axes_[kLat].size() * axes_[kLon].size() * nv : 0;
+  for (std::size_t c = 0; c < 8; ++c) {
+    corner_offsets_[c] = ((c & 4) ? sd : 0) + ((c & 2) ? sla : 0) + ((c & 1) ? slo : 0);
   }
 }
 

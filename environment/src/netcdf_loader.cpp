@@ -63,7 +63,8 @@ std::optional<double> NumberAttr(const File& f, int var, const char* att) {
   if (nc_inq_att(f.id(), var, att, &type, &len) != NC_NOERR) return std::nullopt;
   if (type == NC_CHAR || type == NC_STRING || len != 1) {
     throw EnvironmentError(f.path() + ": variable '" + VarName(f, var) + "' attribute '" + att +
-                           "' must be a single number (found " + (type == NC_CHAR || type == NC_STRING ? "text" : std::to_string(len) + " values") + ")");
+                           "' must be a single number (found " +
+                           (type == NC_CHAR || type == NC_STRING ? "text" : std::to_string(len) + " values") + ")");
   }
   double v;
   f.Check(nc_get_att_double(f.id(), var, att, &v), "reading attribute " + std::string(att));

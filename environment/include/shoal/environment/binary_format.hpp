@@ -47,6 +47,12 @@ void WriteBinary(const Grid& grid, const std::string& path);
 
 struct MapOptions {
   bool populate{false};  // fault every page in now (MAP_POPULATE) instead of on first use
+  // Copy the data into anonymous memory backed by transparent huge pages
+  // (2 MiB) instead of using the file mapping in place. Costs one read of the
+  // file at load (~0.3 s per GB from the page cache) and private memory, and
+  // removes most TLB misses of random queries over a large grid. Falls back
+  // to normal pages where THP is unavailable.
+  bool huge_pages{false};
 };
 // Maps the file read-only; the returned Grid keeps the mapping alive.
 Grid MapBinary(const std::string& path, const MapOptions& options = {});

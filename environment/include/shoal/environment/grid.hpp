@@ -139,17 +139,21 @@ class Grid {
     return (((it * axes_[kDepth].size() + id) * axes_[kLat].size() + ila) * axes_[kLon].size() + ilo) *
            variables_.size();
   }
+  // Offsets (in doubles) from a cell's lowest corner to its 8 spatial corners,
+  // bit 2 depth, bit 1 lat, bit 0 lon (0 along a single-level axis).
+  const std::array<std::size_t, 8>& corner_offsets() const { return corner_offsets_; }
   double At(std::size_t it, std::size_t id, std::size_t ila, std::size_t ilo, int var) const {
     return data_[Offset(it, id, ila, ilo) + static_cast<std::size_t>(var)];
   }
 
  private:
-  void Validate(std::size_t data_size) const;
+  void Validate(std::size_t data_size);  // also fills corner_offsets_
 
   std::array<Axis, 4> axes_;
   std::vector<VariableInfo> variables_;
   std::shared_ptr<const void> storage_;
   const double* data_{nullptr};
+  std::array<std::size_t, 8> corner_offsets_{};
 };
 
 }  // namespace shoal::environment

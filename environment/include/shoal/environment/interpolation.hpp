@@ -110,6 +110,13 @@ struct Cell {
 Sample Interpolate(const Grid& grid, const Position& p, double t_s);
 double Interpolate(const Grid& grid, const Position& p, double t_s, int var);
 
+// Many independent queries (e.g. every vehicle of a window, or a batch of
+// random probes): the same results as Interpolate, bit for bit, but the
+// corners of a group of queries are prefetched before any is blended, so
+// cache and TLB misses of a large grid overlap instead of queueing.
+void InterpolateMany(const Grid& grid, const Position* p, const double* t_s, std::size_t n, Sample* out);
+void InterpolateMany(const Grid& grid, const Position* p, const double* t_s, std::size_t n, int var, double* out);
+
 Cell ExtractCell(const Grid& grid, const Position& p, double t_s);
 Sample InterpolateCell(const Cell& cell, const Position& p, double t_s);
 
@@ -121,9 +128,23 @@ class Sampler {
   Sample At(const Position& p, double t_s);
   double At(const Position& p, double t_s, int var);
 
+  // The last regular cell (time between two slices, every axis with >= 2
+  // levels), so a query inside it skips the search entirely.
+  struct CachedCell {
+    bool valid{false};
+    std::array<double, 4> lo{}, hi{}, inv_width{};  // time, depth, lat, lon
+    std::array<bool, 4> closed_hi{};                 // last cell of its axis: hi included
+    std::array<const double*, 2> base{};             // lowest corner of each time slice
+  };
+
  private:
+  template <typename Blender>
+  bool TryCached(const Position& p, double t_s, Blender&& blend);
+  void Remember(const Position& p, double t_s);
+
   const Grid* grid_;
   std::array<std::uint32_t, 4> hint_{};  // last cell per axis (time, depth, lat, lon)
+  CachedCell cache_;
 };
 
 }  // namespace shoal::environment
