@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <ctime>
 #include <iostream>
 #include <memory>
@@ -25,11 +27,13 @@ using runtime::WallClock;
 namespace {
 const char* kBenchUsage =
     "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|distributed|both]\n"
-    "                        [--json]\n"
+    "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--duration-s S]\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
     "Distributed mode needs udpm multicast (see `shoal run --help`).\n"
-    "Other benchmarks: build/bench/shoal_bench_* (Google Benchmark); `shoal bench mission`.\n";
+    "mission: RTF of a whole scenario (default scenarios/hotbunk.yaml) embedded and\n"
+    "distributed, and of a fleet of N circling yo-yo vehicles (distributed).\n"
+    "Other benchmarks: build/bench/shoal_bench_* (Google Benchmark).\n";
 
 pid_t SpawnQuiet(const std::vector<std::string>& argv) {
   posix_spawn_file_actions_t fa;
@@ -105,6 +109,66 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
   return r;
 }
 
+namespace {
+
+std::string FleetScenario(int n, double duration_s, const std::string& source_dir) {
+  std::string y = "name: fleet" + std::to_string(n) + "\nseed: 5\nduration_s: " + std::to_string(duration_s) +
+                  "\nworld: {origin_lat_deg: 36.8, origin_lon_deg: -121.9, seabed_depth_m: 200}\n"
+                  "acoustics: {}\nvehicles:\n";
+  for (int i = 0; i < n; ++i) {
+    y += "  - name: auv" + std::to_string(i) + "\n    model: " + source_dir + "/vehicle/models/tethys.yaml\n" +
+         "    initial: {north_m: " + std::to_string(200 * i) + ", east_m: 0, depth_m: 5}\n" +
+         "    modem: {address: " + std::to_string(i + 1) + "}\n" +
+         "    controller: {mission: yoyo}\n";
+  }
+  return y;
+}
+
+int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
+  const std::string source_dir = SHOAL_SOURCE_DIR_FOR_BENCH;
+  const std::string scenario = a.Get("scenario", source_dir + "/scenarios/hotbunk.yaml");
+  const unsigned cores = std::thread::hardware_concurrency();
+  RunOptions o;
+  o.quiet = true;
+  o.bus = runtime::BusConfigFromArgs(a);
+  std::string why;
+  const bool udpm = runtime::UdpmSelfTest(o.bus, 500, &why);
+  if (!udpm) std::cerr << NoMulticastHelp(why) << "(distributed rows skipped)\n";
+  std::printf("shoal bench mission: %u cores (every node of a distributed run shares them)\n", cores);
+  std::printf("%-34s %-12s %10s %10s %10s\n", "scenario", "mode", "sim s", "wall s", "RTF");
+  auto row = [&](const runtime::Scenario& s, bool embedded) {
+    RunOptions opt = o;
+    opt.embedded = embedded;
+    opt.out_dir = "/tmp/shoal-bench-mission-" + std::to_string(::getpid()) + "-" + s.name + (embedded ? "-emb" : "-dist");
+    const auto r = Run(s, opt, bin_dir);
+    std::printf("%-34s %-12s %10.1f %10.2f %10.0f%s\n", s.name.c_str(), embedded ? "embedded" : "distributed", r.sim_s,
+                r.run_wall_s, r.rtf, r.status == "complete" ? "" : ("  (" + r.status + ": " + r.abort_reason + ")").c_str());
+    std::fflush(stdout);
+    std::filesystem::remove_all(opt.out_dir);
+  };
+  try {
+    const auto s = runtime::LoadScenario(scenario);
+    row(s, true);
+    if (udpm) row(s, false);
+    const double duration = a.GetDouble("duration-s", 600.0);
+    for (const auto& ns : runtime::SplitList(a.Get("fleet", "1,2,4,8"))) {
+      const int n = std::stoi(ns);
+      const std::string file = "/tmp/shoal-fleet-" + std::to_string(::getpid()) + "-" + ns + ".yaml";
+      std::ofstream(file) << FleetScenario(n, duration, source_dir);
+      const auto fs = runtime::LoadScenario(file);
+      if (udpm) row(fs, false);
+      row(fs, true);
+      std::filesystem::remove(file);
+    }
+  } catch (const runtime::ConfigError& e) {
+    std::cerr << "shoal bench mission: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  return 0;
+}
+
+}  // namespace
+
 int BenchMain(int argc, char** argv, const std::string& bin_dir) {
   runtime::Args a(argc, argv, 2);
   if (a.Flag("help") || a.positional().empty()) {
@@ -112,6 +176,7 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
     return a.Flag("help") ? 0 : kExitUsage;
   }
   const std::string what = a.positional().front();
+  if (what == "mission") return MissionBench(a, bin_dir);
   if (what != "sync") {
     std::cerr << "shoal bench: unknown benchmark '" << what << "'\n" << kBenchUsage;
     return kExitUsage;

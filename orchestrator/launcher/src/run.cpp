@@ -256,6 +256,7 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
   res.sim_s = sum.sim_s;
   res.wall_s = sum.wall_s;
   res.rtf = sum.rtf;
+  res.run_wall_s = JsonNumberField(orch_json, "wall_s", sum.wall_s);
   res.windows = sum.windows;
   res.report_text = sum.text;
   res.assertions = sum.assertions;

@@ -26,6 +26,7 @@ struct RunResult {
   std::string status;          // complete / aborted
   std::string abort_reason;
   double sim_s{0}, wall_s{0}, rtf{0};
+  double run_wall_s{0};        // wall time from the first grant to the end (the RTF's basis)
   long long windows{0};
   std::string summary_json;
   std::string report_text;     // timeline and assertion lines
