@@ -130,11 +130,29 @@ struct VehicleSim::Impl {
     drop = nullptr;
   }
 
+  // Seabed contact: an ODE plane TANGENT to the seabed under the vehicle
+  // (point and normal of the local surface z = D(n, e): gradient by central
+  // differences over +-kSlopeProbe_m, which on a bilinear height field is the
+  // cell's own slope), rebuilt every substep. A horizontal plane at D(p) let
+  // the nose sink into a slope by slope * half-length (0.3 m on a 30 %
+  // slope); the tangent plane follows it. The plane is infinite, so no step
+  // size can tunnel through it: ODE pushes any penetration back out.
   void AddSeabedContacts(const Eigen::Vector3d& p_ref) {
     if (!seabed) return;
     const double depth = seabed->DepthAt(p_ref.x(), p_ref.y());
-    if (!std::isfinite(depth) || p_ref.z() + 0.5 * p.rigid_body.hull_length_m + 0.5 < depth) return;
-    dGeomPlaneSetParams(seabed_plane, 0.0, 0.0, -1.0, -depth);
+    const double reach = 0.5 * p.rigid_body.hull_length_m + 0.5;
+    if (!std::isfinite(depth) || p_ref.z() + reach < depth - reach) return;
+    constexpr double kSlopeProbe_m = 0.5;
+    const double dn = seabed->DepthAt(p_ref.x() + kSlopeProbe_m, p_ref.y()) -
+                      seabed->DepthAt(p_ref.x() - kSlopeProbe_m, p_ref.y());
+    const double de = seabed->DepthAt(p_ref.x(), p_ref.y() + kSlopeProbe_m) -
+                      seabed->DepthAt(p_ref.x(), p_ref.y() - kSlopeProbe_m);
+    Eigen::Vector3d normal(0.0, 0.0, -1.0);  // out of the seabed, into the water (NED up)
+    if (std::isfinite(dn) && std::isfinite(de)) {
+      normal = Eigen::Vector3d(dn / (2.0 * kSlopeProbe_m), de / (2.0 * kSlopeProbe_m), -1.0).normalized();
+    }
+    const Eigen::Vector3d on_seabed(p_ref.x(), p_ref.y(), depth);
+    dGeomPlaneSetParams(seabed_plane, normal.x(), normal.y(), normal.z(), normal.dot(on_seabed));
     std::array<dContactGeom, kMaxContacts> geoms{};
     const int n = dCollide(hull_geom, seabed_plane, kMaxContacts, geoms.data(), sizeof(dContactGeom));
     for (int i = 0; i < n; ++i) {

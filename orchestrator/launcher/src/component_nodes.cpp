@@ -2,6 +2,10 @@
 // NodeBuilders() in nodes.cpp, in start order: servers before clients).
 #include "shoal/launcher/component_nodes.hpp"
 
+#include "shoal/acoustics/acoustics_node.hpp"
+#include "shoal/acoustics/node_setup.hpp"
+#include "shoal/controller/config.hpp"
+#include "shoal/controller/node.hpp"
 #include "shoal/vehicle/vehicle_node.hpp"
 #include "shoal/vehicle/water_factory.hpp"
 
@@ -28,6 +32,29 @@ class EmbeddedVehicle final : public EmbeddedNode {
   vehicle::VehicleNode node_;
 };
 
+class EmbeddedController final : public EmbeddedNode {
+ public:
+  EmbeddedController(runtime::Bus& bus, const runtime::Scenario& s, const std::string& vehicle, const RunContext& ctx)
+      : node_(bus, vehicle, controller::LoadControllerSetup(s, vehicle).config,
+              controller::LoadControllerSetup(s, vehicle).origin, ctx.run_id) {}
+  void Poll(runtime::WallClock::time_point now) override { node_.Poll(now); }
+  bool ended() const override { return node_.ended(); }
+
+ private:
+  controller::ControllerNode node_;
+};
+
+class EmbeddedAcoustics final : public EmbeddedNode {
+ public:
+  EmbeddedAcoustics(runtime::Bus& bus, const runtime::Scenario& s, const RunContext& ctx)
+      : node_(bus, s, ctx.run_id, ctx.seed, ctx.timing) {}
+  void Poll(runtime::WallClock::time_point now) override { node_.Poll(now); }
+  bool ended() const override { return node_.ended(); }
+
+ private:
+  acoustics::AcousticsNode node_;
+};
+
 std::vector<std::string> Common(const std::string& exe, const runtime::Scenario& s, const RunContext& ctx) {
   return {exe, "--scenario", s.file, "--run-id", ctx.run_id, "--seed", std::to_string(ctx.seed), "--resend-ms",
           std::to_string(static_cast<double>(ctx.timing.resend_after.count()) / 1000.0)};
@@ -51,10 +78,36 @@ std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunCont
   return out;
 }
 
-void ValidateVehicles(const runtime::Scenario& s) {
+std::vector<NodeSpec> AcousticsNodeSpecs(const runtime::Scenario& s, const RunContext& ctx) {
+  if (!vehicle::ScenarioHasAcoustics(s)) return {};
+  NodeSpec n;
+  n.name = "acoustics";
+  n.kind = "acoustics";
+  n.argv = Common("shoal-acoustics", s, ctx);
+  n.make = [&s, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedAcoustics>(bus, s, ctx); };
+  return {n};
+}
+
+std::vector<NodeSpec> ControllerNodeSpecs(const runtime::Scenario& s, const RunContext& ctx) {
+  std::vector<NodeSpec> out;
   for (const auto& v : vehicle::ParseVehicles(s)) {
-    (void)v;
+    if (!v.has_controller) continue;
+    NodeSpec n;
+    n.name = v.name + "-controller";
+    n.kind = "controller";
+    n.participant = false;  // an external LCM client: STATE in, COMMAND out
+    n.host = v.host;
+    n.argv = {"shoal-controller", "--scenario", s.file, "--vehicle", v.name};
+    const std::string name = v.name;
+    n.make = [&s, name, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedController>(bus, s, name, ctx); };
+    out.push_back(std::move(n));
   }
+  return out;
+}
+
+void ValidateVehicles(const runtime::Scenario& s) {
+  for (const auto& v : vehicle::ParseVehicles(s)) controller::LoadControllerSetup(s, v.name);
+  if (vehicle::ScenarioHasAcoustics(s)) acoustics::ValidateAcousticsSection(s);
 }
 
 }  // namespace shoal::launcher

@@ -82,11 +82,23 @@ double SettleTime(const std::vector<Trace>& tr, F err, double tol) {
 
 int main(int argc, char** argv) {
   try {
-    const std::string model = argc > 1 ? argv[1] : SHOAL_SOURCE_DIR "/vehicle/models/tethys.yaml";
+    // usage: shoal-controller-tune [MODEL.yaml] [--gains "{heading_kp: 2, depth_kp: 0.1}"]
+    std::string model = SHOAL_SOURCE_DIR "/vehicle/models/tethys.yaml";
+    controller::ControlGains gains;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--gains" && i + 1 < argc) {
+        const runtime::ConfigNode n(YAML::Load(std::string("mission: drift\ngains: ") + argv[++i]), "--gains");
+        gains = controller::LoadControllerConfig(n).gains;
+      } else {
+        model = a;
+      }
+    }
     const vehicle::VehicleParams p = vehicle::LoadVehicleModel(model);
 
     controller::ControllerConfig hold;
     hold.mission = controller::MissionKind::kHoldDepth;
+    hold.gains = gains;
     hold.speed_mps = 1.0;
     hold.depth_m = 10.0;
     hold.heading_rad = 90.0 * kDegToRad;
@@ -117,6 +129,7 @@ int main(int argc, char** argv) {
 
     controller::ControllerConfig yoyo;
     yoyo.mission = controller::MissionKind::kYoyo;
+    yoyo.gains = gains;
     const auto y = Run(p, yoyo, 2.0, 600.0);
     double zmin = 1e9, zmax = -1e9, pmin = 0.0, pmax = 0.0, rate = 0.0, speed = 0.0;
     int n = 0;
@@ -136,6 +149,7 @@ int main(int argc, char** argv) {
 
     controller::ControllerConfig drift;
     drift.mission = controller::MissionKind::kDrift;
+    drift.gains = gains;
     drift.depth_m = 15.0;
     const auto f = Run(p, drift, 10.0, 900.0);
     double fmax = 0.0;
@@ -147,6 +161,7 @@ int main(int argc, char** argv) {
 
     controller::ControllerConfig surf;
     surf.mission = controller::MissionKind::kDrift;
+    surf.gains = gains;
     surf.duration_s = 0.2;
     const auto s = Run(p, surf, 20.0, 400.0);
     double t_surf = std::nan("");

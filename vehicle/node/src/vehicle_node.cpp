@@ -4,9 +4,13 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <shoal/tile_request_t.hpp>
+#include <shoal/tile_t.hpp>
+
 #include "shoal/vehicle/model_loader.hpp"
 #include "shoal/world/random.hpp"
 #include "shoal/world/tile_source.hpp"
+#include "shoal/world/tile_transfer.hpp"
 #include "shoal/world/tiled_seabed.hpp"
 
 namespace shoal::vehicle {
@@ -15,6 +19,29 @@ namespace {
 // Seabed that a substep may query: the DVL's slant range (80 m at 30 deg
 // from vertical reaches 40 m sideways), one substep of motion and a margin.
 constexpr double kSeabedRadius_m = 80.0 * 0.5 + 10.0;
+// Tiles are read (or fetched from the server) this far ahead along the
+// velocity, so that a substep finds them resident and never waits on a load.
+constexpr double kPrefetchHorizon_s = 120.0;
+// Tiles over LCM (the server side is environment/tiles, tile_wire.hpp).
+constexpr char kTileRequestChannel[] = "TILES.REQUEST";
+
+bool TilesFromServer(const runtime::Scenario& s, bool option) {
+  if (option) return true;
+  // Proposed scenario key world.tiles_from_server (read from the raw tree).
+  const auto w = s.root.OptionalChild("world");
+  return w && w->Has("tiles_from_server") && w->Bool("tiles_from_server");
+}
+
+world::TileChunk ChunkFromWire(const shoal::tile_t& m) {
+  world::TileChunk c;
+  c.id = {m.level, m.tile_i, m.tile_j};
+  c.total_bytes = m.total_bytes;
+  c.chunk_index = m.chunk_index;
+  c.chunk_count = m.chunk_count;
+  c.offset_bytes = m.offset_bytes;
+  c.data.assign(m.data.begin(), m.data.end());
+  return c;
+}
 
 InitialState Initial(const VehicleSpec& s) {
   InitialState i;
@@ -49,17 +76,26 @@ VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, c
       acomms_(bus, spec.name + ".ACOMMS", opt_.run_id, &participant_.stats(), [this] { Advance(); }, opt_.timing),
       commands_(bus, spec.name + ".COMMAND", opt_.run_id, &participant_.stats(), [this] { Advance(); }, opt_.timing),
       nav_out_(bus, spec.name + ".NAV", opt_.run_id) {
-  if (!scenario.world.bathymetry.empty()) {
+  tile_radius_m_ = scenario.world.tile_radius_m;
+  if (!scenario.world.bathymetry.empty() && TilesFromServer(scenario, opt_.tiles_from_server)) {
+    // The index, then the tiles, come from the environment server; no window
+    // integrates before the tiles under the vehicle are here (StageTiles0).
+    tile_fetcher_ = std::make_unique<world::TileFetcher>(opt_.timing.resend_after);
+    tile_fetcher_->Need({world::kIndexLevel, 0, 0});
+    bus_.Subscribe<shoal::tile_t>(spec.name + ".TILE", [this](const shoal::tile_t& m, const std::string&) {
+      if (m.run_id == opt_.run_id) tile_fetcher_->Receive(ChunkFromWire(m));
+    });
+  } else if (!scenario.world.bathymetry.empty()) {
     auto source = std::make_shared<world::FileTileSource>(scenario.Resolve(scenario.world.bathymetry));
     world::TileCacheParams cp;
-    cp.background_loading = false;  // loads happen inside Ensure, between substeps
+    cp.background_loading = true;  // Prefetch reads ahead on the loader thread; results do not depend on it
     tiled_seabed_ = std::make_unique<world::TiledSeabed>(source->ReadIndex(), source, frame_.origin(), cp);
     seabed_ = tiled_seabed_.get();
+    EnsureSeabed();
   } else {
     flat_seabed_ = std::make_unique<world::FlatSeabed>(scenario.world.seabed_depth_m);
     seabed_ = flat_seabed_.get();
   }
-  EnsureSeabed();
   sim_.SetSeabed(seabed_);
   water_->OnReady([this] { Advance(); });
   participant_.OnWindow([this](const runtime::Window& w) { StartWindow(w); });
@@ -67,16 +103,86 @@ VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, c
 
 VehicleNode::~VehicleNode() = default;
 
-void VehicleNode::EnsureSeabed() {
-  if (!tiled_seabed_) return;
+bool VehicleNode::EnsureSeabed() {
+  if (tile_fetcher_ && !tiled_seabed_) {  // the index has not arrived yet
+    SendTileRequests(runtime::WallClock::now());
+    waiting_on_tiles_ = true;
+    participant_.SetWaitingOn("tiles");
+    return false;
+  }
+  if (!tiled_seabed_) return true;
   const auto p = sim_.truth().p_ned_m;
-  tiled_seabed_->Ensure(p.x(), p.y(), kSeabedRadius_m);
+  if (tile_fetcher_ && !tiled_seabed_->Covers(p.x(), p.y(), kSeabedRadius_m)) {
+    for (const world::TileRef& r : tiled_seabed_->Want(p.x(), p.y(), kSeabedRadius_m)) {
+      tile_fetcher_->Need({r.level->level, r.key.i, r.key.j});
+    }
+    SendTileRequests(runtime::WallClock::now());
+    waiting_on_tiles_ = true;
+    participant_.SetWaitingOn("tiles");
+    return false;
+  }
+  tiled_seabed_->Ensure(p.x(), p.y(), kSeabedRadius_m);  // resident already over LCM: no source touched
+  if (waiting_on_tiles_) {
+    waiting_on_tiles_ = false;
+    participant_.SetWaitingOn("");
+  }
+  return true;
+}
+
+void VehicleNode::PrefetchSeabed() {
+  if (!tiled_seabed_) return;
+  const TruthState t = sim_.truth();
+  const Eigen::Vector3d v = t.r_ned_from_body * t.v_body_mps;
+  tiled_seabed_->Prefetch(t.p_ned_m.x(), t.p_ned_m.y(), v.x(), v.y(), kPrefetchHorizon_s, tile_radius_m_);
+  if (!tile_fetcher_) return;
+  for (const world::TileRef& r : tiled_seabed_->MissingOnPath()) {
+    tile_fetcher_->Need({r.level->level, r.key.i, r.key.j});
+  }
+  SendTileRequests(runtime::WallClock::now());
+}
+
+void VehicleNode::SendTileRequests(runtime::WallClock::time_point now) {
+  if (!tile_fetcher_) return;
+  for (const world::TileChunkRequest& r : tile_fetcher_->Due(now)) {
+    shoal::tile_request_t m{};
+    m.utime = window_.t0_utime;
+    m.run_id = opt_.run_id;
+    m.sender = spec_.name;
+    m.seq = tile_request_seq_++;
+    m.level = r.id.level;
+    m.tile_i = r.id.i;
+    m.tile_j = r.id.j;
+    m.chunks.assign(r.chunks.begin(), r.chunks.end());
+    m.n_chunks = static_cast<std::int32_t>(m.chunks.size());
+    bus_.Publish(kTileRequestChannel, m);
+  }
+}
+
+void VehicleNode::PollTiles(runtime::WallClock::time_point now) {
+  if (!tile_fetcher_) return;
+  bool arrived = false;
+  for (auto& [id, bytes] : tile_fetcher_->TakeComplete()) {
+    arrived = true;
+    if (id.level == world::kIndexLevel) {
+      world::TileCacheParams cp;
+      cp.background_loading = false;
+      tiled_seabed_ = std::make_unique<world::TiledSeabed>(
+          world::ParseTileIndex(std::string(bytes.begin(), bytes.end()), "tile index from the environment server"),
+          nullptr, frame_.origin(), cp);
+      seabed_ = tiled_seabed_.get();
+      sim_.SetSeabed(seabed_);
+    } else if (tiled_seabed_) {
+      tiled_seabed_->Offer(world::Tile::FromBytes(std::move(bytes), world::ToString(id) + " from the environment server"));
+    }
+  }
+  SendTileRequests(now);
+  if (arrived && waiting_on_tiles_) Advance();
 }
 
 void VehicleNode::StartWindow(const runtime::Window& w) {
   if (muted_) return;
   window_ = w;
-  stage_ = opt_.acoustics && w.t0_utime > 0 ? Stage::kAcomms : Stage::kWater0;
+  stage_ = opt_.acoustics && w.t0_utime > 0 ? Stage::kAcomms : Stage::kTiles0;
   if (stage_ == Stage::kAcomms) acomms_.Want(w.t0_utime, runtime::WallClock::now());
   Advance();
 }
@@ -88,6 +194,7 @@ void VehicleNode::Advance() {
     switch (stage_) {
       case Stage::kIdle: return;
       case Stage::kAcomms: go = StageAcomms(); break;
+      case Stage::kTiles0: go = StageTiles0(); break;
       case Stage::kWater0: go = StageWater0(); break;
       case Stage::kCommand: go = StageCommand(); break;
       case Stage::kIntegrate: go = StageIntegrate(); break;
@@ -102,6 +209,13 @@ bool VehicleNode::StageAcomms() {
     return false;
   }
   acomms_.Satisfied();
+  stage_ = Stage::kTiles0;
+  return true;
+}
+
+bool VehicleNode::StageTiles0() {
+  if (!EnsureSeabed()) return false;  // the t0 sensors (DVL) query the seabed
+  PrefetchSeabed();
   stage_ = Stage::kWater0;
   return true;
 }
@@ -221,7 +335,7 @@ bool VehicleNode::StageIntegrate() {
       participant_.SetWaitingOn("environment (water at " + spec_.name + ")");
       return false;
     }
-    EnsureSeabed();
+    if (!EnsureSeabed()) return false;  // resumes at this substep when the tiles arrive
     // The last substep of a window may be shorter when windows are not a
     // multiple of the substep (next-event scheduling).
     const std::int64_t step = std::min(substep_utime_, window_.t1_utime - substep_t_);
@@ -284,6 +398,7 @@ void VehicleNode::Poll(runtime::WallClock::time_point now) {
   if (muted_) return;
   participant_.Poll(now);
   water_->Poll();
+  PollTiles(now);
   acomms_.Poll(now, spec_.name);
   // The controller is a black box: a STATE it did not answer is re-sent
   // (it answers a repeat with its cached COMMAND).

@@ -57,8 +57,9 @@ std::vector<VehicleSpec> ParseVehicles(const runtime::Scenario& s) {
       }
     }
     if (auto c = v.OptionalChild("controller")) {
-      c->RequireMap();
-      spec.has_controller = c->String("mission", "external") != "external";
+      // A mapping with `mission:` or the scalar `external` (validated by the controller).
+      spec.has_controller = c->yaml().IsMap() ? c->String("mission", "external") != "external"
+                                              : c->yaml().Scalar() != "external";
     }
     out.push_back(spec);
   }

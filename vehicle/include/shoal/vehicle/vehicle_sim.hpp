@@ -5,8 +5,8 @@
 // fixed joint (destroyed on release). Every hydrodynamic, hydrostatic and
 // actuator force comes from the pure code in hydrodynamics.hpp and
 // actuators.hpp and is applied to the hull each substep; ODE adds gravity,
-// the joint constraints and seabed contact (an ODE plane at the seabed depth
-// under the vehicle, from a shoal::world::Seabed).
+// the joint constraints and seabed contact (an ODE plane tangent to the
+// seabed under the vehicle, from a shoal::world::Seabed).
 //
 // ADDED MASS (why 20-50 ms steps are stable). Y_vdot, Z_wdot are 85 % of the
 // dry mass, so applying -M_A * (last acceleration) lags one step and rings or

@@ -16,27 +16,28 @@
 
 namespace shoal::controller {
 
-// Inner loops (loops.hpp). Angles rad, rates rad/s, VBS m^3.
+// Inner loops (loops.hpp). Angles rad, rates rad/s, VBS m^3. Defaults checked in
+// closed loop against the Tethys physics by shoal-controller-tune (docs/CONTROLLER.md).
 struct ControlGains {
   // Speed: omega = omega_per_mps * u_cmd + speed_kp * (u_cmd - u_dvl).
   double omega_per_mps{10.0 * kPi};   // rad/s per m/s; 300 rpm ~ 1 m/s on Tethys; (0, 200]
-  double speed_kp{4.0};               // rad/s per m/s of speed error; [0, 100]
+  double speed_kp{10.0};               // rad/s per m/s of speed error; [0, 100]
   double max_prop_omega_radps{50.0};  // |omega| limit; (0, 200]
   double prop_slew_radps2{10.0};      // omega rate limit; (0, 1000]
   // Heading: rudder = heading_kp * wrap(psi_cmd - psi) - heading_kd * r.
-  double heading_kp{1.0};             // rad rudder per rad; [0, 20]
-  double heading_kd{3.0};             // rad rudder per rad/s; [0, 100]
+  double heading_kp{3.0};             // rad rudder per rad; [0, 20]
+  double heading_kd{4.0};             // rad rudder per rad/s; [0, 100]
   double rudder_limit_rad{15.0 * kDegToRad};  // (0, 0.5]
   double rudder_rate_radps{0.5};      // (0, 10]
   // Depth -> pitch: theta_cmd = -(depth_kp e + depth_ki int e) + depth_kd w_down, e = z_cmd - z.
-  double depth_kp{0.08};              // rad pitch per m; [0, 5]
-  double depth_ki{0.002};             // rad per m s; [0, 1]
-  double depth_kd{0.4};               // rad per m/s of down speed; [0, 20]
+  double depth_kp{0.15};              // rad pitch per m; [0, 5]
+  double depth_ki{0.003};             // rad per m s; [0, 1]
+  double depth_kd{1.0};               // rad per m/s of down speed; [0, 20]
   double depth_i_limit_rad{0.1};      // integrator clamp, rad; [0, 0.5]
   double max_pitch_rad{20.0 * kDegToRad};  // |theta_cmd| limit; (0, 0.8]
   // Pitch -> elevator: delta_e = pitch_kp (theta - theta_cmd) + pitch_kd q.
-  double pitch_kp{1.5};               // rad elevator per rad; [0, 20]
-  double pitch_kd{1.5};               // rad per rad/s; [0, 100]
+  double pitch_kp{2.5};               // rad elevator per rad; [0, 20]
+  double pitch_kd{2.0};               // rad per rad/s; [0, 100]
   double elevator_limit_rad{15.0 * kDegToRad};  // (0, 0.5]
   double elevator_rate_radps{0.5};    // (0, 10]
   // Buoyancy (drift and surfacing): VBS = neutral + vbs_kp (z - z_cmd) + vbs_kd w_down.

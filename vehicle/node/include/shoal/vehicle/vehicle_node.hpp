@@ -3,7 +3,11 @@
 //
 // Window k = [t0, t1):
 //   1. (acoustics present, t0 > 0) wait for <v>.ACOMMS stamped t0;
-//   2. sample the water at the vehicle (may wait for the environment server);
+//   2. seabed: make sure the bathymetry tiles under the vehicle are resident
+//      (with tiles from the environment server: request the missing ones over
+//      LCM and suspend the window until they arrive; either way prefetch the
+//      tiles along the path ahead); then sample the water at the vehicle
+//      (may wait for the environment server);
 //   3. publish <v>.STATE(t0) (sensors, acoustic inbox, truth), re-sent until
 //      the controller's <v>.COMMAND(t0) arrives (zero-order hold);
 //   4. integrate fixed substeps to t1, sampling the water and making sure the
@@ -34,6 +38,7 @@
 
 namespace shoal::world {
 class TiledSeabed;
+class TileFetcher;
 }
 
 namespace shoal::vehicle {
@@ -44,6 +49,10 @@ struct VehicleNodeOptions {
   runtime::ProtocolTiming timing;
   bool acoustics{false};            // an acoustics node takes part: publish NAV, wait for ACOMMS
   bool kill_exits_process{false};   // a `kill` fault ends the process (distributed) instead of going mute
+  // Bathymetry tiles come from the environment server over LCM (TILES.REQUEST
+  // -> <vehicle>.TILE) instead of the files named by world.bathymetry; also
+  // set by the scenario key world.tiles_from_server: true.
+  bool tiles_from_server{false};
 };
 
 class VehicleNode {
@@ -58,16 +67,23 @@ class VehicleNode {
   const VehicleSim& sim() const { return sim_; }
 
  private:
-  enum class Stage { kIdle, kAcomms, kWater0, kCommand, kIntegrate };
+  enum class Stage { kIdle, kAcomms, kTiles0, kWater0, kCommand, kIntegrate };
 
   void StartWindow(const runtime::Window& w);
   void Advance();  // runs stages until one must wait
   bool StageAcomms();
+  bool StageTiles0();
   bool StageWater0();
   bool StageCommand();
   bool StageIntegrate();
   void PublishState();
-  void EnsureSeabed();
+  // True when the seabed a substep starting at the vehicle's position may
+  // query is resident (made so, for files); else the missing tiles are
+  // requested and the window waits on "tiles".
+  bool EnsureSeabed();
+  void PrefetchSeabed();
+  void PollTiles(runtime::WallClock::time_point now);
+  void SendTileRequests(runtime::WallClock::time_point now);
   void ApplyFaults(std::int64_t utime);
   std::uint64_t StateHash() const;
   shoal::vehicle_pose_t Pose(std::int64_t utime) const;
@@ -81,6 +97,10 @@ class VehicleNode {
   std::unique_ptr<world::Seabed> flat_seabed_;
   std::unique_ptr<world::TiledSeabed> tiled_seabed_;
   const world::Seabed* seabed_{nullptr};
+  double tile_radius_m_{500.0};                       // prefetch disc (world.tile_radius_m)
+  std::unique_ptr<world::TileFetcher> tile_fetcher_;  // tiles over LCM (tiles_from_server)
+  std::int64_t tile_request_seq_{0};
+  bool waiting_on_tiles_{false};
   VehicleSim sim_;
   SensorSuite sensors_;
   std::unique_ptr<WaterField> water_;

@@ -1,6 +1,9 @@
 #pragma once
 // Picks the water a vehicle moves through: the environment server's data
-// when the scenario names ocean data, else the scenario's uniform current.
+// when the scenario names ocean data (world.ocean_data non-empty: an
+// environment::EnvClient asking the "environment" participant over
+// ENV.REQUEST / <vehicle>.ENV, so the run must include an EnvironmentNode),
+// else the scenario's uniform current (world.current_ned_mps).
 #include <memory>
 
 #include "shoal/runtime/bus.hpp"
