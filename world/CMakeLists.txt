@@ -8,7 +8,10 @@ shoal_add_library(shoal_world
 shoal_add_library(shoal_bathymetry
   SOURCES src/projection.cpp src/dem.cpp src/geotiff_tags.cpp src/geotiff_reader.cpp src/netcdf_reader.cpp
           src/tile_format.cpp src/tiler.cpp src/tiles_main.cpp src/tile_cache.cpp src/tiled_seabed.cpp
+          src/tile_transfer.cpp
   DEPS shoal_world Threads::Threads
   PRIVATE_DEPS Shoal::proj TIFF::TIFF Shoal::netcdf yaml-cpp)
 shoal_add_executable(shoal-tiles SOURCES tools/shoal_tiles.cpp DEPS shoal_bathymetry)
 shoal_add_benchmark(shoal_bench_world SOURCES bench/bench_world.cpp DEPS shoal_bathymetry Shoal::proj)
+# Whole vehicle step (VehicleSim + TiledSeabed) during tile changes; links the vehicle library.
+shoal_add_benchmark(shoal_bench_seabed_steps SOURCES bench/bench_seabed_steps.cpp DEPS shoal_vehicle shoal_bathymetry)

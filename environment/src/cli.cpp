@@ -52,8 +52,8 @@ int Info(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
 std::vector<Subcommand> CoreSubcommands() {
   return {
       {"convert", "convert IN OUT", "convert an LRAUV CSV or CF NetCDF file to the memory-mapped binary format",
-       Convert},
-      {"info", "info FILE", "print the axes and variables of an ocean-data file", Info},
+       Convert, ""},
+      {"info", "info FILE", "print the axes and variables of an ocean-data file", Info, ""},
   };
 }
 
@@ -73,7 +73,11 @@ int RunSubcommands(const std::vector<Subcommand>& subcommands, int argc, char** 
     const std::vector<std::string> args(argv + 2, argv + argc);
     for (const std::string& a : args) {
       if (a == "--help" || a == "-h") {
-        out << "usage: shoal-environment " << s.usage << "\n  " << s.summary << "\n";
+        if (!s.help.empty()) {
+          out << s.help;
+        } else {
+          out << "usage: shoal-environment " << s.usage << "\n  " << s.summary << "\n";
+        }
         return 0;
       }
     }

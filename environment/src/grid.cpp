@@ -116,17 +116,19 @@ void Grid::Validate(std::size_t data_size) {
   }
 }
 
-int Grid::Find(std::string_view name) const {
-  for (std::size_t i = 0; i < variables_.size(); ++i) {
-    if (variables_[i].name == name || variables_[i].standard_name == name) return static_cast<int>(i);
+int FindVariable(const std::vector<VariableInfo>& variables, std::string_view name) {
+  for (std::size_t i = 0; i < variables.size(); ++i) {
+    if (variables[i].name == name || variables[i].standard_name == name) return static_cast<int>(i);
   }
   for (const Alias& a : kAliases) {
     if (a.canonical != name) continue;
-    for (std::size_t i = 0; i < variables_.size(); ++i) {
-      if (variables_[i].standard_name == a.alias) return static_cast<int>(i);
+    for (std::size_t i = 0; i < variables.size(); ++i) {
+      if (variables[i].standard_name == a.alias) return static_cast<int>(i);
     }
   }
   return -1;
 }
+
+int Grid::Find(std::string_view name) const { return FindVariable(variables_, name); }
 
 }  // namespace shoal::environment

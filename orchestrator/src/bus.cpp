@@ -27,9 +27,7 @@ void Trampoline(const lcm::ReceiveBuffer* rb, const std::string& channel, Bus::R
 int PortOffsetFor(std::string_view channel) {
   if (channel == "SHOAL_GRANT" || channel == "SHOAL_RUN_END" || channel == "SHOAL_ABORT") return 0;
   if (channel == "SHOAL_JOIN" || channel == "SHOAL_DONE" || channel == "SHOAL_HEARTBEAT") return 1;
-  const auto dot = channel.find('.');
-  const std::string_view prefix = dot == std::string_view::npos ? channel : channel.substr(0, dot);
-  return 2 + static_cast<int>(Fnv1a(prefix) % kHashedPorts);
+  return 2 + static_cast<int>(Fnv1a(channel) % kHashedPorts);
 }
 
 struct Bus::Instance {

@@ -94,7 +94,7 @@ TEST_F(Distributed, TenPercentPacketLossGivesBitIdenticalStates) {
   const auto nft = RunCmd(lossy.Exec("nft add table inet lossy") + " && " +
                           lossy.Exec("nft add chain inet lossy input '{ type filter hook input priority 0; }'") +
                           " && " +
-                          lossy.Exec("nft add rule inet lossy input udp dport 7667-7760 numgen random mod 10 0 drop"));
+                          lossy.Exec("nft add rule inet lossy input udp dport 7667-7796 numgen random mod 10 0 drop"));
   ASSERT_EQ(nft.exit_code, 0) << nft.output;
   RunShoal(&clean, scenario(), dir_.path() + "/clean", "");
   RunShoal(&lossy, scenario(), dir_.path() + "/lossy", "");

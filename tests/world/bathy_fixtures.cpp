@@ -120,7 +120,7 @@ Dem MakeSurfaceDemUtm10(const LocalFrame& frame, double north_min, double north_
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
   for (double n : {north_min, north_max}) {
     for (double e : {east_min, east_max}) {
-      const Geodetic g = frame.ToGeodetic({n, e, 0.0});
+      const Geodetic g = frame.LatLonOf(n, e);
       double x = 0, y = 0;
       utm.FromLatLon(g.lat_deg, g.lon_deg, &x, &y);
       xmin = std::min(xmin, x), xmax = std::max(xmax, x), ymin = std::min(ymin, y), ymax = std::max(ymax, y);
@@ -140,13 +140,9 @@ Dem MakeSurfaceDemUtm10(const LocalFrame& frame, double north_min, double north_
     for (int c = 0; c < dem.cols; ++c) {
       double lat = 0, lon = 0;
       utm.ToLatLon(dem.x0 + c * dem.dx, dem.y0 + r * dem.dy, &lat, &lon);
-      double h = 0.0;
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d p = frame.ToNed({lat, lon, h});
-        const double g = p.z() - z_ned(p.x(), p.y());
-        h += g;  // raising the point by g lowers its NED z by ~g
-        if (std::abs(g) < 1e-7) break;
-      }
+      // The flat frame's depth at this sample's horizontal position.
+      const Eigen::Vector2d ne = frame.HorizontalOf(lat, lon);
+      const double h = -z_ned(ne.x(), ne.y());
       dem.values[static_cast<std::size_t>(r) * dem.cols + c] = static_cast<float>(h);
     }
   }

@@ -48,9 +48,10 @@ struct NetcdfSpec {
 };
 void WriteNetcdf(const std::string& path, const NetcdfSpec& spec);
 
-// A UTM zone 10 DEM (elevations) sampling a surface given as NED z(n, e) in
-// `frame`: each sample stores the height at which its (lat, lon) vertical
-// meets the surface, so after tiling the tiles reproduce z(n, e).
+// A UTM zone 10 DEM (elevations) sampling a seabed given as depth(n, e)
+// below the sea surface in `frame`'s flat simulation frame: each sample
+// stores -depth at its (lat, lon)'s horizontal position (LocalFrame::
+// HorizontalOf), so after tiling the tiles reproduce depth(n, e).
 Dem MakeSurfaceDemUtm10(const LocalFrame& frame, double north_min, double north_max, double east_min,
                         double east_max, double dx_m, const std::function<double(double, double)>& z_ned);
 

@@ -54,5 +54,36 @@ TEST(Geodesy, OneDegreeOfLatitudeMatchesReference) {
   EXPECT_GT(p.z(), 900.0);  // the far point lies below the tangent plane
 }
 
+// The flat-sea map of the simulation (LocalFrame::LatLonOf / HorizontalOf).
+TEST(FlatFrame, HorizontalPositionsRoundTripTo1mmAt250km) {
+  const LocalFrame f({36.8, -121.9, 0.0});
+  for (const auto& ne : {Eigen::Vector2d(0, 0), Eigen::Vector2d(250e3, 0), Eigen::Vector2d(-180e3, 170e3),
+                         Eigen::Vector2d(3.0, -20e3)}) {
+    const Geodetic g = f.LatLonOf(ne.x(), ne.y());
+    EXPECT_EQ(g.height_m, 0.0);
+    EXPECT_LT((f.HorizontalOf(g.lat_deg, g.lon_deg) - ne).norm(), kRoundTripTol_m) << ne.transpose();
+    // Depth is below the LOCAL sea surface: the flat point at depth 100 m is
+    // 100 m below the ellipsoid, whatever the distance from the origin.
+    const Geodetic deep = f.FromFlat({ne.x(), ne.y(), 100.0});
+    EXPECT_NEAR(deep.height_m, -100.0, 1e-12);
+    EXPECT_LT((f.ToFlat(deep) - Eigen::Vector3d(ne.x(), ne.y(), 100.0)).norm(), kRoundTripTol_m);
+  }
+}
+
+TEST(FlatFrame, LatLonIsThatOfTheTangentPlanePointAndNotItsCurvatureDrop) {
+  const LocalFrame f({36.8, -121.9, 0.0});
+  // The tangent-plane point 20 km north is ~31 m above the ellipsoid (d^2/2R);
+  // the flat frame puts the sea surface there at depth 0 instead.
+  const Geodetic tp = f.ToGeodetic({20e3, 0.0, 0.0});
+  EXPECT_NEAR(tp.height_m, 20e3 * 20e3 / (2 * 6.37e6), 0.5);
+  const Geodetic g = f.LatLonOf(20e3, 0.0);
+  EXPECT_DOUBLE_EQ(g.lat_deg, tp.lat_deg);
+  EXPECT_DOUBLE_EQ(g.lon_deg, tp.lon_deg);
+  // Near the origin the flat frame and NED agree to second order.
+  const Eigen::Vector3d ned = f.ToNed({36.801, -121.899, -10.0});
+  const Eigen::Vector3d flat = f.ToFlat({36.801, -121.899, -10.0});
+  EXPECT_LT((ned - flat).norm(), 0.05);  // (140 m)^2 / 2R = 1.5 mm in z, 10 m * 2e-5 rad sideways
+}
+
 }  // namespace
 }  // namespace shoal::world

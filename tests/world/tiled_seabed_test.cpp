@@ -191,34 +191,47 @@ TEST(TiledSeabed, ResultsAreBitIdenticalWhateverTheLoadingHistory) {
   EXPECT_EQ(std::memcmp(ra.data(), rd.data(), ra.size() * sizeof(double)), 0);
 }
 
-TEST(TiledSeabed, ScenarioOriginElsewhereUsesTheExactRigidTransform) {
-  // Scenario origin ~1.1 km north, ~0.9 km east of the tiles' origin.
+TEST(TiledSeabed, ScenarioOriginElsewhereMapsHorizontalPositionsThroughLatLon) {
+  // Scenario origin ~1.1 km north, ~0.9 km east of the tiles' origin. The
+  // seabed is a property of lat/lon: the depth at a geodetic vertical is the
+  // same in both flat frames.
   const Geodetic scn{36.81, -121.89, 0.0};
   auto seabed = Open(scn);
   const LocalFrame tile_frame(kOrigin), scn_frame(scn);
+  // Analytic seabed seen from the scenario frame.
+  auto depth_scn = [&](double n, double e) {
+    const Geodetic g = scn_frame.LatLonOf(n, e);
+    const Eigen::Vector2d t = tile_frame.HorizontalOf(g.lat_deg, g.lon_deg);
+    return Surface(t.x(), t.y());
+  };
+  // Straight flat-frame ray against it, by bisection (independent of the march).
+  auto range_scn = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    double lo = 0.0, hi = 80.0;
+    for (int k = 0; k < 80; ++k) {
+      const double m = 0.5 * (lo + hi);
+      const Eigen::Vector3d q = o + m * d;
+      (q.z() < depth_scn(q.x(), q.y()) ? lo : hi) = m;
+    }
+    return 0.5 * (lo + hi);
+  };
   double worst = 0.0;
   for (double e_t = 200.0; e_t <= 1800.0; e_t += 97.0) {
     if (std::abs(e_t - kStepEast_m) < 60) continue;
-    // A tile-frame point 30 m above the seabed, in scenario coordinates.
-    const Eigen::Vector3d p_t(50.0, e_t, Surface(50.0, e_t) - 30.0);
-    const Eigen::Vector3d p_s = scn_frame.ToNed(tile_frame.ToGeodetic(p_t));
+    const Geodetic g = tile_frame.LatLonOf(50.0, e_t);
+    const Eigen::Vector2d ne = scn_frame.HorizontalOf(g.lat_deg, g.lon_deg);
+    const Eigen::Vector3d p_s(ne.x(), ne.y(), Surface(50.0, e_t) - 30.0);  // 30 m above the seabed
     seabed->Ensure(p_s.x(), p_s.y(), 60.0);
-    // The scenario's down axis, expressed in the tile frame, via ECEF.
-    const Eigen::Vector3d below = tile_frame.ToNed(scn_frame.ToGeodetic(p_s + Eigen::Vector3d(0, 0, 1)));
-    const Eigen::Vector3d down_t = (below - p_t).normalized();
-    const double expect = AnalyticRange(p_t, down_t);
+    worst = std::max(worst, std::abs(seabed->DepthAt(p_s.x(), p_s.y()) - Surface(50.0, e_t)));
     const auto r = seabed->RayRange(p_s, {0, 0, 1}, 80.0);
     ASSERT_TRUE(r.has_value());
-    worst = std::max(worst, std::abs(*r - expect));
-    worst = std::max(worst, std::abs(seabed->DepthAt(p_s.x(), p_s.y()) - (p_s.z() + expect)));
+    worst = std::max(worst, std::abs(*r - 30.0));
     for (const auto& d : Beams()) {
-      const Eigen::Vector3d tip_t = tile_frame.ToNed(scn_frame.ToGeodetic(p_s + d));
       const auto rb = seabed->RayRange(p_s, d, 80.0);
       ASSERT_TRUE(rb.has_value());
-      worst = std::max(worst, std::abs(*rb - AnalyticRange(p_t, (tip_t - p_t).normalized())));
+      worst = std::max(worst, std::abs(*rb - range_scn(p_s, d)));
     }
   }
-  // Surface tolerance plus the ECEF round trips of the check itself (~1e-8 m).
+  // Surface tolerance; the bisection resolves 80 m / 2^80.
   EXPECT_LT(worst, kSurfaceTol_m);
 }
 

@@ -50,24 +50,16 @@ TilerOptions Options(const std::string& dir, double size = 200, double res = 5, 
   return o;
 }
 
-// NED z where the NED vertical through (n, e) reaches geodetic height -depth
-// (differs from depth by the Earth's curvature, ~ (n^2 + e^2) / 2R).
-double ZAtDepth(double n, double e, double depth_m) {
-  const LocalFrame frame(kOrigin);
-  double z = depth_m;
-  for (int k = 0; k < 10; ++k) z += frame.ToGeodetic({n, e, z}).height_m + depth_m;
-  return z;
-}
-
 std::unique_ptr<Tile> LoadTile(const std::string& dir, const TileInfo& t) { return Tile::Map(dir + "/" + t.file); }
 
-// Source elevation where the seabed point (n, e, z) of the tile frame lies.
-double SourceHeightResidual(const Dem& dem, double n, double e, double z) {
+// Tile depth minus the source's depth at the lat/lon of the flat-frame
+// horizontal position (n, e) (LocalFrame::LatLonOf: the depth semantics).
+double SourceHeightResidual(const Dem& dem, double n, double e, double depth_m) {
   static const Projection utm(32610);
-  const Geodetic g = LocalFrame(kOrigin).ToGeodetic({n, e, z});
+  const Geodetic g = LocalFrame(kOrigin).LatLonOf(n, e);
   double x = 0, y = 0;
   utm.FromLatLon(g.lat_deg, g.lon_deg, &x, &y);
-  return g.height_m - dem.Sample(x, y);
+  return -depth_m - dem.Sample(x, y);
 }
 
 TEST(Tiler, NodesEqualTheSourceSampledAtTheirExactPosition) {
@@ -92,7 +84,7 @@ TEST(Tiler, NodesEqualTheSourceSampledAtTheirExactPosition) {
     }
   }
   EXPECT_GT(checked, 100);
-  // 1e-4 m: float32 storage of ~85 m (ulp 8e-6) and the 1e-5 m stop of the z iteration.
+  // 1e-4 m: float32 storage of ~85 m (ulp 8e-6) with margin.
   EXPECT_LT(worst, 1e-4);
 }
 
@@ -113,6 +105,22 @@ TEST(Tiler, BetweenNodesBilinearOfALinearSourceIsExact) {
     }
   }
   EXPECT_LT(worst, 2e-4);  // float32 storage + curvature of the map over 5 m cells
+}
+
+// Regression (depth semantics): tiles once stored the tangent-plane z of the
+// seabed, which is d^2/2R deeper than the depth below the local sea surface
+// (31 m at 20 km), while the physics measures depth from z = 0 everywhere.
+TEST(Tiler, FarFromTheOriginTheDepthIsBelowTheLocalSeaSurface) {
+  const std::string dir = TempDir("tiler_far");
+  const Dem dem = UtmDem(200, 200, 230.0, [](double, double) { return -50.0; });  // 46 km square, 50 m deep
+  const TilerReport rep = BuildTiles(dem, Options(dir, 5000, 250, 500));
+  TiledSeabed seabed(ReadTileIndex(rep.index_path), std::make_shared<FileTileSource>(dir), kOrigin);
+  for (const auto& ne : {Eigen::Vector2d(0, 0), Eigen::Vector2d(20000, 0), Eigen::Vector2d(-9000, 12000)}) {
+    seabed.Ensure(ne.x(), ne.y(), 10);
+    // 1e-4 m: float32 storage of 50 m; a tangent-plane z would be off by up to 31 m.
+    EXPECT_NEAR(seabed.DepthAt(ne.x(), ne.y()), 50.0, 1e-4) << ne.transpose();
+    EXPECT_NEAR(seabed.RayRange({ne.x(), ne.y(), 20.0}, {0, 0, 1}, 80.0).value_or(-1.0), 30.0, 1e-4);
+  }
 }
 
 TEST(Tiler, OverlappingTilesHoldBitIdenticalValues) {
@@ -166,10 +174,10 @@ TEST(Tiler, NoDataIsKeptAndReported) {
   const Projection utm(32610);
   double lat = 0, lon = 0;
   utm.ToLatLon(dem.x0 + 32.5 * 10, dem.y0 - 21.5 * 10, &lat, &lon);
-  const Eigen::Vector3d hole = LocalFrame(kOrigin).ToNed({lat, lon, -50});
+  const Eigen::Vector2d hole = LocalFrame(kOrigin).HorizontalOf(lat, lon);
   EXPECT_TRUE(std::isnan(seabed.DepthAt(hole.x(), hole.y())));
   // Valid seabed two source cells away from the hole is untouched: exactly the source.
-  EXPECT_NEAR(seabed.DepthAt(hole.x() + 40, hole.y()), ZAtDepth(hole.x() + 40, hole.y(), 50.0), 1e-4);
+  EXPECT_NEAR(seabed.DepthAt(hole.x() + 40, hole.y()), 50.0, 1e-4);
   EXPECT_TRUE(std::isnan(seabed.DepthAt(0, -200)));  // the western strip
   EXPECT_FALSE(seabed.RayRange({0, -200, 10}, {0, 0, 1}, 80).has_value());
 }
@@ -208,9 +216,9 @@ TEST(Tiler, FinerLevelWinsWhereItHasDataCoarserElsewhere) {
   EXPECT_EQ(seabed.cache().levels().front().info->level, 1);  // finest first
   seabed.Ensure(0, 0, 400);
   // 1e-4 m: float32 storage and the tiler's 1e-5 m z iteration.
-  EXPECT_NEAR(seabed.DepthAt(50, 50), ZAtDepth(50, 50, 60.0), 1e-4);      // inside the survey
-  EXPECT_NEAR(seabed.DepthAt(300, 300), ZAtDepth(300, 300, 100.0), 1e-4);  // regional grid only
-  EXPECT_NEAR(seabed.DepthAt(0, 30), ZAtDepth(0, 30, 100.0), 1e-4);        // survey gap: regional fills in
+  EXPECT_NEAR(seabed.DepthAt(50, 50), 60.0, 1e-4);      // inside the survey
+  EXPECT_NEAR(seabed.DepthAt(300, 300), 100.0, 1e-4);  // regional grid only
+  EXPECT_NEAR(seabed.DepthAt(0, 30), 100.0, 1e-4);        // survey gap: regional fills in
   // Rebuilding a level replaces it (no duplicate levels).
   BuildTiles(fine, of);
   EXPECT_EQ(ReadTileIndex(rep.index_path).levels.size(), 2u);

@@ -61,4 +61,32 @@ Geodetic LocalFrame::ToGeodetic(const Eigen::Vector3d& p_ned_m) const {
   return EcefToGeodetic(origin_ecef_m_ + r_ned_from_ecef_.transpose() * p_ned_m);
 }
 
+Geodetic LocalFrame::LatLonOf(double north_m, double east_m) const {
+  Geodetic g = ToGeodetic({north_m, east_m, 0.0});
+  g.height_m = 0.0;
+  return g;
+}
+
+Eigen::Vector2d LocalFrame::HorizontalOf(double lat_deg, double lon_deg) const {
+  // The normal line P(h) = P0 + h u (u: unit outward normal at lat/lon) meets
+  // the tangent plane where its NED z vanishes: z(P0) + h * (d_ned . u) = 0.
+  const Eigen::Vector3d p0 = r_ned_from_ecef_ * (GeodeticToEcef({lat_deg, lon_deg, 0.0}) - origin_ecef_m_);
+  const double lat = lat_deg * kDeg, lon = lon_deg * kDeg;
+  const Eigen::Vector3d u_ecef(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
+  const Eigen::Vector3d u = r_ned_from_ecef_ * u_ecef;
+  const double h = -p0.z() / u.z();
+  return {p0.x() + h * u.x(), p0.y() + h * u.y()};
+}
+
+Eigen::Vector3d LocalFrame::ToFlat(const Geodetic& g) const {
+  const Eigen::Vector2d ne = HorizontalOf(g.lat_deg, g.lon_deg);
+  return {ne.x(), ne.y(), -g.height_m};
+}
+
+Geodetic LocalFrame::FromFlat(const Eigen::Vector3d& p_flat_m) const {
+  Geodetic g = LatLonOf(p_flat_m.x(), p_flat_m.y());
+  g.height_m = -p_flat_m.z();
+  return g;
+}
+
 }  // namespace shoal::world

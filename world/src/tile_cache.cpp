@@ -8,7 +8,6 @@ namespace shoal::world {
 TileCache::TileCache(TileIndex index, std::shared_ptr<const TileSource> source, TileCacheParams params)
     : index_(std::move(index)), source_(std::move(source)), params_(params) {
   if (index_.levels.empty()) throw std::invalid_argument("tile cache: the tile index has no levels");
-  if (!source_) throw std::invalid_argument("tile cache: no tile source");
   if (params_.max_resident_bytes == 0) throw std::invalid_argument("tile cache: max_resident_bytes must be > 0");
   std::vector<const TileLevel*> order;
   for (const TileLevel& l : index_.levels) order.push_back(&l);
@@ -31,7 +30,7 @@ TileCache::TileCache(TileIndex index, std::shared_ptr<const TileSource> source, 
     for (const TileInfo& t : l->tiles) g.slots[static_cast<std::size_t>(t.i - g.i_min) * g.nj + (t.j - g.j_min)].info = &t;
     levels_.push_back(std::move(g));
   }
-  if (params_.background_loading) worker_ = std::thread([this] { Worker(); });
+  if (params_.background_loading && source_) worker_ = std::thread([this] { Worker(); });
 }
 
 TileCache::~TileCache() {
@@ -68,21 +67,94 @@ std::vector<TileKey> TileCache::OwnersInDisc(double north_m, double east_m, doub
   return keys;
 }
 
-std::unique_ptr<Tile> TileCache::LoadChecked(const TileKey& k) const {
+void TileCache::CheckAgainstIndex(const TileKey& k, const Tile& t) const {
   const Level& l = levels_[k.level_slot];
-  const TileInfo& info = *l.slots[SlotIndex(k)].info;
-  std::unique_ptr<Tile> t = source_->Load(*l.info, info);
-  const TileHeader& h = t->header();
+  const TileHeader& h = t.header();
   const int n = l.info->nodes_per_side;
   const std::int64_t s = l.info->step_nodes;
   if (h.level != l.info->level || h.tile_i != k.i || h.tile_j != k.j || static_cast<int>(h.rows) != n ||
       static_cast<int>(h.cols) != n || h.first_node_north != k.i * s || h.first_node_east != k.j * s ||
       h.resolution_m != l.info->resolution_m) {
-    throw TileFormatError(t->name() + ": tile header does not match its index entry (level " +
+    throw TileFormatError(t.name() + ": tile header does not match its index entry (level " +
                           std::to_string(l.info->level) + ", tile " + std::to_string(k.i) + ", " +
                           std::to_string(k.j) + ")");
   }
+}
+
+std::unique_ptr<Tile> TileCache::LoadChecked(const TileKey& k) const {
+  const Level& l = levels_[k.level_slot];
+  const TileInfo& info = *l.slots[SlotIndex(k)].info;
+  if (!source_) {
+    throw TileNotResident("bathymetry tile " + info.file + " (level " + std::to_string(l.info->level) +
+                          ") has not arrived: with an asynchronous source, Want() it and Offer() it first");
+  }
+  std::unique_ptr<Tile> t = source_->Load(*l.info, info);
+  CheckAgainstIndex(k, *t);
   return t;
+}
+
+std::set<TileKey> TileCache::KeepSet() const {
+  std::set<TileKey> keep = required_;
+  keep.insert(pending_.begin(), pending_.end());
+  keep.insert(wanted_.begin(), wanted_.end());
+  return keep;
+}
+
+std::optional<TileRef> TileCache::Find(int level, int i, int j) const {
+  for (int s = 0; s < static_cast<int>(levels_.size()); ++s) {
+    const Level& l = levels_[s];
+    if (l.info->level != level) continue;
+    if (i < l.i_min || j < l.j_min || i >= l.i_min + l.ni || j >= l.j_min + l.nj) return std::nullopt;
+    const TileKey k{s, i, j};
+    const TileInfo* info = l.slots[SlotIndex(k)].info;
+    if (!info) return std::nullopt;
+    return TileRef{k, l.info, info};
+  }
+  return std::nullopt;
+}
+
+std::vector<TileRef> TileCache::Want(double north_m, double east_m, double radius_m) {
+  Adopt();
+  const std::vector<TileKey> keys = OwnersInDisc(north_m, east_m, radius_m);
+  pending_ = std::set<TileKey>(keys.begin(), keys.end());
+  std::vector<TileRef> missing;
+  for (const TileKey& k : keys) {
+    const Level& l = levels_[k.level_slot];
+    const Level::Slot& slot = l.slots[SlotIndex(k)];
+    if (!slot.tile) missing.push_back({k, l.info, slot.info});
+  }
+  return missing;
+}
+
+std::vector<TileRef> TileCache::MissingOnPath() const {
+  std::vector<TileRef> missing;
+  std::size_t bytes = stats_.resident_bytes;
+  for (const TileKey& k : wanted_) {
+    const Level& l = levels_[k.level_slot];
+    const Level::Slot& slot = l.slots[SlotIndex(k)];
+    if (slot.tile) continue;
+    if (bytes + slot.info->bytes > params_.max_resident_bytes) break;
+    bytes += slot.info->bytes;
+    missing.push_back({k, l.info, slot.info});
+  }
+  return missing;
+}
+
+bool TileCache::Offer(std::unique_ptr<Tile> tile) {
+  const TileHeader& h = tile->header();
+  const std::optional<TileRef> ref = Find(h.level, h.tile_i, h.tile_j);
+  if (!ref) {
+    throw TileFormatError(tile->name() + ": level " + std::to_string(h.level) + " tile " +
+                          std::to_string(h.tile_i) + ", " + std::to_string(h.tile_j) + " is not in the tile index");
+  }
+  CheckAgainstIndex(ref->key, *tile);
+  const std::set<TileKey> keep = KeepSet();
+  if (!keep.count(ref->key)) return false;
+  if (resident_.count(ref->key)) return true;  // a duplicate: the same bytes are already in
+  if (stats_.resident_bytes + tile->bytes() > params_.max_resident_bytes) ReleaseExcept(keep);
+  Install(ref->key, std::move(tile));
+  ++stats_.offered;
+  return true;
 }
 
 void TileCache::Install(const TileKey& k, std::unique_ptr<Tile> tile) {
@@ -98,6 +170,13 @@ void TileCache::Evict(const TileKey& k) {
   SlotOf(k).tile = nullptr;
   stats_.resident_bytes -= it->second->bytes();
   ++stats_.evictions;
+  if (worker_.joinable()) {  // unmapping is slow: off the caller's (physics) thread
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      trash_.push_back(std::move(it->second));
+    }
+    cv_.notify_all();
+  }
   resident_.erase(it);
 }
 
@@ -163,19 +242,15 @@ void TileCache::Ensure(double north_m, double east_m, double radius_m) {
     }
     if (!resident_.count(k)) {
       // Release behind first, so the bound holds while loading.
-      std::set<TileKey> keep = required_;
-      keep.insert(wanted_.begin(), wanted_.end());
-      ReleaseExcept(keep);
+      ReleaseExcept(KeepSet());
       Install(k, LoadChecked(k));
       ++stats_.sync_loads;
     }
   }
-  std::set<TileKey> keep = required_;
-  keep.insert(wanted_.begin(), wanted_.end());
-  ReleaseExcept(keep);
+  ReleaseExcept(KeepSet());
   // Over the bound: drop prefetched tiles farthest ahead first.
   for (auto it = wanted_.rbegin(); it != wanted_.rend() && stats_.resident_bytes > params_.max_resident_bytes; ++it) {
-    if (!required_.count(*it)) Evict(*it);
+    if (!required_.count(*it) && !pending_.count(*it)) Evict(*it);
   }
 }
 
@@ -195,9 +270,8 @@ void TileCache::Prefetch(double north_m, double east_m, double v_north_mps, doub
     }
   }
   wanted_ = wanted;
-  std::set<TileKey> keep = required_;
-  keep.insert(wanted_.begin(), wanted_.end());
-  ReleaseExcept(keep);
+  ReleaseExcept(KeepSet());
+  if (!source_) return;  // an asynchronous source: the caller asks for what Want() reports
 
   std::vector<TileKey> inline_loads;
   {
@@ -241,13 +315,21 @@ void TileCache::Prefetch(double north_m, double east_m, double v_north_mps, doub
 void TileCache::Worker() {
   for (;;) {
     TileKey k;
+    std::vector<std::unique_ptr<Tile>> trash;
     {
       std::unique_lock<std::mutex> lk(mu_);
-      cv_.wait(lk, [&] { return stop_ || !queue_.empty(); });
+      cv_.wait(lk, [&] { return stop_ || !queue_.empty() || !trash_.empty(); });
       if (stop_) return;
+      trash.swap(trash_);
+      if (queue_.empty()) {
+        lk.unlock();
+        trash.clear();
+        continue;
+      }
       k = queue_.front();
       queue_.pop_front();
     }
+    trash.clear();
     std::unique_ptr<Tile> t;
     try {
       t = LoadChecked(k);

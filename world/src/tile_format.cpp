@@ -163,6 +163,10 @@ T Get(const YAML::Node& node, const char* key, const std::string& path, const st
 
 }  // namespace
 
+namespace {
+TileIndex IndexFromYaml(const YAML::Node& root, const std::string& path);
+}  // namespace
+
 TileIndex ReadTileIndex(const std::string& path) {
   YAML::Node root;
   try {
@@ -172,6 +176,21 @@ TileIndex ReadTileIndex(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw TileFormatError(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  return IndexFromYaml(root, path);
+}
+
+TileIndex ParseTileIndex(const std::string& yaml_text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw TileFormatError(name + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  return IndexFromYaml(root, name);
+}
+
+namespace {
+TileIndex IndexFromYaml(const YAML::Node& root, const std::string& path) {
   if (Get<std::string>(root, "format", path, "index") != "shoal-tiles") {
     throw TileFormatError(path + ": format is not 'shoal-tiles'");
   }
@@ -243,6 +262,7 @@ TileIndex ReadTileIndex(const std::string& path) {
   }
   return index;
 }
+}  // namespace
 
 void WriteTileIndex(const std::string& path, const TileIndex& index) {
   YAML::Emitter e;
@@ -250,7 +270,7 @@ void WriteTileIndex(const std::string& path, const TileIndex& index) {
   e << YAML::BeginMap;
   e << YAML::Key << "format" << YAML::Value << "shoal-tiles";
   e << YAML::Key << "version" << YAML::Value << 1;
-  e << YAML::Key << "frame" << YAML::Value << "local NED at origin (WGS84, exact through ECEF); z = seabed, + down";
+  e << YAML::Key << "frame" << YAML::Value << "flat frame at origin: horizontal (n, e) -> lat/lon = LocalFrame::LatLonOf (WGS84, exact); value = depth below the sea surface, + down";
   e << YAML::Key << "origin" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "lat_deg"
     << YAML::Value << index.origin.lat_deg << YAML::Key << "lon_deg" << YAML::Value << index.origin.lon_deg
     << YAML::Key << "height_m" << YAML::Value << index.origin.height_m << YAML::EndMap;

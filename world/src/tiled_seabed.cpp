@@ -5,41 +5,22 @@
 #include <string>
 
 namespace shoal::world {
-namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-// Rotation taking ECEF vectors into the NED axes at (lat, lon): the standard
-// matrix (same as LocalFrame's).
-Eigen::Matrix3d NedFromEcef(const Geodetic& o) {
-  const double sl = std::sin(o.lat_deg * kDeg), cl = std::cos(o.lat_deg * kDeg);
-  const double so = std::sin(o.lon_deg * kDeg), co = std::cos(o.lon_deg * kDeg);
-  Eigen::Matrix3d r;
-  r << -sl * co, -sl * so, cl, -so, co, 0.0, -cl * co, -cl * so, -sl;
-  return r;
-}
-
-}  // namespace
 
 TiledSeabed::TiledSeabed(TileIndex index, std::shared_ptr<const TileSource> source, const Geodetic& scenario_origin,
                          TileCacheParams params)
-    : cache_(std::make_unique<TileCache>(std::move(index), std::move(source), params)) {
+    : cache_(std::make_unique<TileCache>(std::move(index), std::move(source), params)),
+      scenario_frame_(scenario_origin),
+      tile_frame_(cache_->index().origin) {
   const Geodetic& o = cache_->index().origin;
   identity_ = o.lat_deg == scenario_origin.lat_deg && o.lon_deg == scenario_origin.lon_deg &&
               o.height_m == scenario_origin.height_m;
-  if (!identity_) {
-    const Eigen::Matrix3d tile_from_ecef = NedFromEcef(o);
-    r_ = tile_from_ecef * NedFromEcef(scenario_origin).transpose();
-    t_ = tile_from_ecef * (GeodeticToEcef(scenario_origin) - GeodeticToEcef(o));
-    // A scenario vertical leans by |r_(0..1, 2)| in the tile frame: over the
-    // deepest seabed that moves the query horizontally by this much.
-    double max_depth = 0.0;
-    for (const TileLevel& l : cache_->index().levels) {
-      for (const TileInfo& t : l.tiles) max_depth = std::max(max_depth, std::abs(t.max_depth_m));
-    }
-    margin_m_ = std::hypot(r_(0, 2), r_(1, 2)) * (max_depth + std::abs(t_.z()) + 100.0) + 1.0;
-  }
   march_step_m_ = 0.5 * cache_->finest_resolution_m();
+}
+
+Eigen::Vector2d TiledSeabed::ToTile(double north_m, double east_m) const {
+  if (identity_) return {north_m, east_m};
+  const Geodetic g = scenario_frame_.LatLonOf(north_m, east_m);
+  return tile_frame_.HorizontalOf(g.lat_deg, g.lon_deg);
 }
 
 double TiledSeabed::DepthInTileFrame(double north_m, double east_m) const {
@@ -59,28 +40,17 @@ double TiledSeabed::DepthInTileFrame(double north_m, double east_m) const {
 
 double TiledSeabed::DepthAt(double north_m, double east_m) const {
   if (identity_) return DepthInTileFrame(north_m, east_m);
-  // Solve for s: the point (n, e, s) of the scenario frame lies on the tile
-  // surface. The vertical is within d/R rad of the tile's, so each Newton step
-  // on the z residual contracts by ~slope * d/R.
-  double s = 0.0;
-  for (int k = 0; k < 12; ++k) {
-    const Eigen::Vector3d p = r_ * Eigen::Vector3d(north_m, east_m, s) + t_;
-    const double surface = DepthInTileFrame(p.x(), p.y());
-    if (std::isnan(surface)) return surface;
-    const double f = p.z() - surface;
-    s -= f / r_(2, 2);
-    if (std::abs(f) < 1e-9) break;
-  }
-  return s;
+  const Eigen::Vector2d t = ToTile(north_m, east_m);
+  return DepthInTileFrame(t.x(), t.y());
 }
 
 std::optional<double> TiledSeabed::RayRange(const Eigen::Vector3d& origin_ned_m, const Eigen::Vector3d& dir_ned_unit,
                                             double max_range_m) const {
   if (!(max_range_m > 0.0)) return std::nullopt;
-  const Eigen::Vector3d o = ToTile(origin_ned_m);
-  const Eigen::Vector3d d = identity_ ? dir_ned_unit : Eigen::Vector3d(r_ * dir_ned_unit);
+  const Eigen::Vector3d& o = origin_ned_m;
+  const Eigen::Vector3d& d = dir_ned_unit;
   // f(s) < 0 above the seabed, >= 0 at or below it; NaN where unknown.
-  auto f = [&](double s) { return o.z() + s * d.z() - DepthInTileFrame(o.x() + s * d.x(), o.y() + s * d.y()); };
+  auto f = [&](double s) { return o.z() + s * d.z() - DepthAt(o.x() + s * d.x(), o.y() + s * d.y()); };
   const double horizontal = std::hypot(d.x(), d.y());
   const double ds = horizontal > 1e-12 ? std::min(max_range_m, march_step_m_ / horizontal) : max_range_m;
   double a = 0.0;
@@ -128,20 +98,26 @@ std::optional<double> TiledSeabed::RayRange(const Eigen::Vector3d& origin_ned_m,
 }
 
 bool TiledSeabed::Covers(double north_m, double east_m, double radius_m) const {
-  const Eigen::Vector3d c = ToTile({north_m, east_m, 0.0});
-  return cache_->Covers(c.x(), c.y(), radius_m + margin_m_);
+  const Eigen::Vector2d c = ToTile(north_m, east_m);
+  return cache_->Covers(c.x(), c.y(), TileRadius(radius_m));
 }
 
 void TiledSeabed::Ensure(double north_m, double east_m, double radius_m) {
-  const Eigen::Vector3d c = ToTile({north_m, east_m, 0.0});
-  cache_->Ensure(c.x(), c.y(), radius_m + margin_m_);
+  const Eigen::Vector2d c = ToTile(north_m, east_m);
+  cache_->Ensure(c.x(), c.y(), TileRadius(radius_m));
+}
+
+std::vector<TileRef> TiledSeabed::Want(double north_m, double east_m, double radius_m) {
+  const Eigen::Vector2d c = ToTile(north_m, east_m);
+  return cache_->Want(c.x(), c.y(), TileRadius(radius_m));
 }
 
 void TiledSeabed::Prefetch(double north_m, double east_m, double v_north_mps, double v_east_mps, double horizon_s,
                            double radius_m) {
-  const Eigen::Vector3d c = ToTile({north_m, east_m, 0.0});
-  const Eigen::Vector3d v = r_ * Eigen::Vector3d(v_north_mps, v_east_mps, 0.0);
-  cache_->Prefetch(c.x(), c.y(), v.x(), v.y(), horizon_s, radius_m + margin_m_);
+  const Eigen::Vector2d c = ToTile(north_m, east_m);
+  // The velocity's direction in the index frame: map a point 1 s ahead.
+  const Eigen::Vector2d ahead = ToTile(north_m + v_north_mps, east_m + v_east_mps);
+  cache_->Prefetch(c.x(), c.y(), ahead.x() - c.x(), ahead.y() - c.y(), horizon_s, TileRadius(radius_m));
 }
 
 }  // namespace shoal::world

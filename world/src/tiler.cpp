@@ -39,25 +39,16 @@ void ValidateOptions(const TilerOptions& o) {
   }
 }
 
-// Samples the source DEM where the seabed meets the NED vertical through
-// (north, east): z such that height(ToGeodetic(n, e, z)) = -depth(lat, lon).
+// Samples the source DEM for the simulation's flat frame: the node at
+// horizontal (north, east) holds the depth below the sea surface on the
+// geodetic vertical that LocalFrame::LatLonOf maps it to (geodesy.hpp).
 class SeabedSampler {
  public:
   SeabedSampler(const Dem& dem, const LocalFrame& frame) : dem_(dem), frame_(frame), proj_(dem.epsg, dem.source) {}
 
-  float NodeZ(double north_m, double east_m) const {
-    double z = 0.0;
-    for (int k = 0; k < 8; ++k) {
-      const Geodetic g = frame_.ToGeodetic({north_m, east_m, z});
-      const double depth = DepthAtLatLon(g.lat_deg, g.lon_deg);
-      if (std::isnan(depth)) return std::nanf("");
-      // Height falls by ~1 m per metre of z (the NED z axis is within a
-      // fraction of a degree of the local vertical), so this converges fast.
-      const double residual = g.height_m + depth;
-      z += residual;
-      if (std::abs(residual) < 1e-5) break;
-    }
-    return static_cast<float>(z);
+  float NodeDepth(double north_m, double east_m) const {
+    const Geodetic g = frame_.LatLonOf(north_m, east_m);
+    return static_cast<float>(DepthAtLatLon(g.lat_deg, g.lon_deg));
   }
 
   double DepthAtLatLon(double lat_deg, double lon_deg) const {
@@ -67,11 +58,11 @@ class SeabedSampler {
     return dem_.positive_down ? v : -v;
   }
 
-  // Horizontal NED position of a source sample at a given depth.
-  Eigen::Vector3d SampleNed(double x, double y, double depth_m) const {
+  // Horizontal flat-frame position of a source sample.
+  Eigen::Vector2d SampleHorizontal(double x, double y) const {
     double lat = 0.0, lon = 0.0;
     proj_.ToLatLon(x, y, &lat, &lon);
-    return frame_.ToNed({lat, lon, -depth_m});
+    return frame_.HorizontalOf(lat, lon);
   }
 
  private:
@@ -81,10 +72,6 @@ class SeabedSampler {
 };
 
 void SourceBounds(const Dem& dem, const SeabedSampler& s, TileLevel* l) {
-  double max_depth = 0.0;
-  for (float v : dem.values) {
-    if (!std::isnan(v)) max_depth = std::max(max_depth, std::abs(static_cast<double>(v)));
-  }
   l->north_min_m = l->east_min_m = std::numeric_limits<double>::infinity();
   l->north_max_m = l->east_max_m = -std::numeric_limits<double>::infinity();
   constexpr int kPerEdge = 256;
@@ -93,13 +80,11 @@ void SourceBounds(const Dem& dem, const SeabedSampler& s, TileLevel* l) {
     const double xs[4] = {f * (dem.cols - 1), f * (dem.cols - 1), 0.0, static_cast<double>(dem.cols - 1)};
     const double ys[4] = {0.0, static_cast<double>(dem.rows - 1), f * (dem.rows - 1), f * (dem.rows - 1)};
     for (int e = 0; e < 4; ++e) {
-      for (double depth : {0.0, max_depth}) {
-        const Eigen::Vector3d p = s.SampleNed(dem.x0 + xs[e] * dem.dx, dem.y0 + ys[e] * dem.dy, depth);
-        l->north_min_m = std::min(l->north_min_m, p.x());
-        l->north_max_m = std::max(l->north_max_m, p.x());
-        l->east_min_m = std::min(l->east_min_m, p.y());
-        l->east_max_m = std::max(l->east_max_m, p.y());
-      }
+      const Eigen::Vector2d p = s.SampleHorizontal(dem.x0 + xs[e] * dem.dx, dem.y0 + ys[e] * dem.dy);
+      l->north_min_m = std::min(l->north_min_m, p.x());
+      l->north_max_m = std::max(l->north_max_m, p.x());
+      l->east_min_m = std::min(l->east_min_m, p.y());
+      l->east_max_m = std::max(l->east_max_m, p.y());
     }
   }
 }
@@ -191,7 +176,7 @@ TilerReport BuildTiles(const Dem& dem, const TilerOptions& options) {
       std::size_t valid = 0;
       for (int r = 0; r < n; ++r) {
         for (int c = 0; c < n; ++c) {
-          const float z = sampler.NodeZ(static_cast<double>(gn0 + r) * options.resolution_m,
+          const float z = sampler.NodeDepth(static_cast<double>(gn0 + r) * options.resolution_m,
                                         static_cast<double>(ge0 + c) * options.resolution_m);
           nodes[static_cast<std::size_t>(r) * n + c] = z;
           valid += std::isnan(z) ? 0 : 1;

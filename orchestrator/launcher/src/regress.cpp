@@ -158,7 +158,7 @@ int RegressMain(int argc, char** argv, const std::string& bin_dir, const std::st
       const auto slot = static_cast<std::size_t>(std::find(port_busy.begin(), port_busy.end(), -1) - port_busy.begin());
       port_busy[slot] = static_cast<int>(next);
       std::vector<std::string> cmd = {bin_dir + "/shoal", "run", j.file, "--quiet", "--out", j.out_dir,
-                                       "--lcm-port", std::to_string(base_port + 100 * static_cast<int>(slot))};
+                                       "--lcm-port", std::to_string(base_port + 200 * static_cast<int>(slot))};
       if (embedded) cmd.push_back("--embedded");
       std::vector<char*> c;
       for (auto& s : cmd) c.push_back(s.data());

@@ -17,7 +17,9 @@
  *
  * Shoal spreads channels over udpm ports (orchestrator/include/shoal/runtime/
  * bus.hpp): SHOAL_RUN_END/SHOAL_ABORT on base+0, a vehicle's channels on
- * base + 2 + FNV-1a(vehicle) % 61. --lcm-url puts everything on one URL. */
+ * base + 2 + FNV-1a(channel) % 127 (the whole channel name), so STATE is
+ * received on one port and COMMAND sent on another. --lcm-url puts
+ * everything on one URL. */
 #include <lcm/lcm.h>
 #include <math.h>
 #include <stdint.h>
@@ -35,7 +37,7 @@
 #define CACHE_DEPTH 16
 #define PI 3.14159265358979323846
 #define FIN_LIMIT_RAD 0.2618 /* +-15 deg */
-#define HASHED_PORTS 61
+#define HASHED_PORTS 127
 
 typedef struct {
   int used;
@@ -51,6 +53,7 @@ typedef struct {
   int next_slot;
   int64_t seq, last_utime;
   int have_run, done;
+  lcm_t* command_lcm; /* COMMAND has its own port */
 } controller_t;
 
 static double wrap(double a) {
@@ -70,7 +73,8 @@ static const cached_t* find_cached(const controller_t* c, int64_t utime) {
 
 static void on_state(const lcm_recv_buf_t* rbuf, const char* channel, const shoal_vehicle_state_t* s, void* user) {
   controller_t* c = (controller_t*)user;
-  lcm_t* lcm = (lcm_t*)rbuf->lcm;
+  lcm_t* lcm = c->command_lcm;
+  (void)rbuf;
   (void)channel;
   if (!c->have_run) { /* adopt the run of the first STATE */
     snprintf(c->run_id, sizeof c->run_id, "%s", s->run_id);
@@ -134,9 +138,9 @@ static void on_abort(const lcm_recv_buf_t* rbuf, const char* channel, const shoa
   if (c->have_run && strcmp(m->run_id, c->run_id) == 0) c->done = 1;
 }
 
-static unsigned port_offset_for(const char* vehicle) {
-  uint64_t h = 1469598103934665603ULL; /* FNV-1a of the channel prefix before '.' */
-  for (const char* p = vehicle; *p && *p != '.'; ++p) {
+static unsigned port_offset_for(const char* channel) {
+  uint64_t h = 1469598103934665603ULL; /* FNV-1a of the whole channel name */
+  for (const char* p = channel; *p; ++p) {
     h ^= (unsigned char)*p;
     h *= 1099511628211ULL;
   }
@@ -198,16 +202,20 @@ int main(int argc, char** argv) {
   snprintf(c.command_channel, sizeof c.command_channel, "%s.COMMAND", vehicle);
   snprintf(c.sender, sizeof c.sender, "%s.c_controller", vehicle);
 
-  char vehicle_url[512], control_url[512];
+  char vehicle_url[512], command_url[512], control_url[512];
   if (url) {
     snprintf(vehicle_url, sizeof vehicle_url, "%s", url);
   } else {
-    snprintf(vehicle_url, sizeof vehicle_url, "udpm://%s:%u?ttl=%d", group, (unsigned)base_port + port_offset_for(vehicle), ttl);
+    snprintf(vehicle_url, sizeof vehicle_url, "udpm://%s:%u?ttl=%d", group,
+             (unsigned)base_port + port_offset_for(c.state_channel), ttl);
+    snprintf(command_url, sizeof command_url, "udpm://%s:%u?ttl=%d", group,
+             (unsigned)base_port + port_offset_for(c.command_channel), ttl);
     snprintf(control_url, sizeof control_url, "udpm://%s:%d?ttl=%d", group, base_port, ttl);
   }
   lcm_t* vlcm = lcm_create(vehicle_url);
   lcm_t* clcm = url ? vlcm : lcm_create(control_url);
-  if (!vlcm || !clcm) {
+  c.command_lcm = url ? vlcm : lcm_create(command_url);
+  if (!vlcm || !clcm || !c.command_lcm) {
     fprintf(stderr, "shoal-c-controller: cannot open LCM (%s)\n", vehicle_url);
     return 3;
   }
@@ -236,6 +244,7 @@ int main(int argc, char** argv) {
   }
   fprintf(stderr, "shoal-c-controller %s: run %s ended after %lld commands\n", vehicle, c.run_id, (long long)c.seq);
   if (clcm != vlcm) lcm_destroy(clcm);
+  if (c.command_lcm != vlcm) lcm_destroy(c.command_lcm);
   lcm_destroy(vlcm);
   return 0;
 }

@@ -15,9 +15,10 @@ struct Subcommand {
   std::string summary;  // one line for --help
   // args: the arguments after the subcommand name. Returns the exit code.
   std::function<int(const std::vector<std::string>& args, std::ostream& out, std::ostream& err)> run;
+  std::string help;     // full text for `SUBCOMMAND --help` ("" = usage and summary)
 };
 
-// convert IN OUT; info FILE.
+// convert IN OUT; info FILE. (serve: environment_node.hpp, ServeSubcommand.)
 std::vector<Subcommand> CoreSubcommands();
 
 // Dispatches argv[1] to a subcommand; --help/-h/help print usage (exit 0);

@@ -49,6 +49,12 @@ struct VariableInfo {
   std::string units;          // e.g. "degC", "m s-1"; empty if unknown
 };
 
+// Index of the variable in `variables` whose name or standard name (or a
+// standard-name alias, e.g. potential temperature for temperature) is
+// `name`; -1 if none. Grid::Find, and the vehicle side of the server
+// protocol (which has the variable list but no grid), both use it.
+int FindVariable(const std::vector<VariableInfo>& variables, std::string_view name);
+
 // One strictly increasing axis with an O(1) cell lookup: a table over uniform
 // bins maps a coordinate to the first candidate cell, then at most a couple of
 // comparisons finish the search (binary search only inside a bin that holds

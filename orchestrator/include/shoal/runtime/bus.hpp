@@ -7,9 +7,10 @@
 //
 //   port base+0  control:  SHOAL_GRANT, SHOAL_RUN_END, SHOAL_ABORT   (orchestrator -> all)
 //   port base+1  report:   SHOAL_JOIN, SHOAL_DONE, SHOAL_HEARTBEAT    (all -> orchestrator)
-//   port base+2+h          every other channel, h = FNV-1a of the channel's
-//                          prefix up to its first '.' modulo kHashedPorts, so a
-//                          vehicle's STATE/COMMAND/... share one port.
+//   port base+2+h          every other channel, h = FNV-1a of the whole channel
+//                          name modulo kHashedPorts: a process wakes only for
+//                          the channels it subscribes to (and the rare channel
+//                          that shares their port), never for its own sends.
 //
 // A node never sees ports: it publishes and subscribes by channel name.
 #include <lcm/lcm-cpp.hpp>
@@ -29,7 +30,7 @@ struct BusConfig {
   int ttl{0};                           // 0 = this host only; 1 = the LAN (multi-host)
 };
 
-inline constexpr int kHashedPorts = 61;
+inline constexpr int kHashedPorts = 127;
 
 // Port offset from base_port for a channel (pure; exposed for tests and the logger).
 int PortOffsetFor(std::string_view channel);

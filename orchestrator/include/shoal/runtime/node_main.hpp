@@ -34,7 +34,7 @@ BusConfig BusConfigFromArgs(const Args& a);
 std::vector<std::string> BusFlagArgs(const BusConfig& c);  // the inverse, for the launcher
 inline const char* kBusFlagsHelp =
     "  --lcm-group ADDR    udpm multicast group (default 239.255.76.67)\n"
-    "  --lcm-port N        first udpm port (default 7667; uses N .. N+62)\n"
+    "  --lcm-port N        first udpm port (default 7667; uses N .. N+128)\n"
     "  --lcm-ttl N         multicast TTL: 0 this host, 1 the LAN (default 0)\n";
 
 std::vector<std::string> SplitList(const std::string& csv);

@@ -32,6 +32,23 @@ class LocalFrame {
   Eigen::Vector3d ToNed(const Geodetic& g) const;
   Geodetic ToGeodetic(const Eigen::Vector3d& p_ned_m) const;
 
+  // The simulation's flat-sea map (horizontal position <-> lat/lon). The
+  // physics works in a flat tangent-plane frame: (n, e, z) is the point at
+  // horizontal position (n, e) and depth z below the LOCAL sea surface there.
+  // Horizontal (n, e) stands for the geodetic (ellipsoid-normal) vertical
+  // through the tangent-plane point (n, e, 0); its lat/lon is therefore
+  // ToGeodetic({n, e, 0}). Both directions are exact:
+  //  - LatLonOf(n, e): lat/lon of that vertical (height_m = 0).
+  //  - HorizontalOf(lat, lon): where the ellipsoid normal through (lat, lon)
+  //    pierces the tangent plane (a straight line meeting a plane: closed form).
+  // Depth in this frame is -height (ellipsoidal, the sea surface taken as the
+  // ellipsoid), never the tangent-plane z, which differs by d^2/2R (31 m at 20 km).
+  Geodetic LatLonOf(double north_m, double east_m) const;
+  Eigen::Vector2d HorizontalOf(double lat_deg, double lon_deg) const;
+  // Flat-frame point (n, e, depth) of a geodetic position, and back.
+  Eigen::Vector3d ToFlat(const Geodetic& g) const;
+  Geodetic FromFlat(const Eigen::Vector3d& p_flat_m) const;
+
  private:
   Geodetic origin_;
   Eigen::Vector3d origin_ecef_m_;

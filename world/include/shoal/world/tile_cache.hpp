@@ -23,6 +23,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -48,6 +49,13 @@ struct TileKey {
   bool operator==(const TileKey& o) const { return level_slot == o.level_slot && i == o.i && j == o.j; }
 };
 
+// A tile of the index, as asked for from an asynchronous source.
+struct TileRef {
+  TileKey key;
+  const TileLevel* level{nullptr};
+  const TileInfo* info{nullptr};
+};
+
 struct TileCacheParams {
   std::size_t max_resident_bytes{256u << 20};  // bound on resident tile bytes (> 0)
   bool background_loading{true};              // Prefetch loads on a worker thread (else inline)
@@ -58,6 +66,7 @@ struct TileCacheStats {
   std::uint64_t background_loads{0};  // loaded ahead by Prefetch
   std::uint64_t waits_on_inflight{0}; // Ensure waited for a background load already running
   std::uint64_t evictions{0};
+  std::uint64_t offered{0};           // tiles installed through Offer (asynchronous source)
   std::size_t resident_tiles{0};
   std::size_t resident_bytes{0};
   std::size_t peak_resident_bytes{0};
@@ -88,6 +97,9 @@ class TileCache {
   };
 
   // Throws std::invalid_argument on an empty index or a zero memory bound.
+  // A null source means tiles only arrive through Offer() (e.g. over LCM):
+  // Ensure() then throws TileNotResident for a tile not yet offered, and
+  // Prefetch() only records the path (what to keep and what Want() reports).
   TileCache(TileIndex index, std::shared_ptr<const TileSource> source, TileCacheParams params = {});
   ~TileCache();
   TileCache(const TileCache&) = delete;
@@ -111,7 +123,25 @@ class TileCache {
                 double radius_m);
   TileCacheStats stats() const;
 
+  // Asynchronous sources. Want(): declares the disc needed next and returns
+  // its owner tiles that are not resident (finest level first); they are kept
+  // when offered. Offer(): validates an arrived tile against its index entry
+  // (TileFormatError naming it otherwise) and installs it; returns false (and
+  // drops it) when no disc wants it any more (neither the last Ensure()d nor
+  // Want()ed disc nor the Prefetch path). Keeps the memory bound by releasing
+  // tiles nobody wants first.
+  std::vector<TileRef> Want(double north_m, double east_m, double radius_m);
+  bool Offer(std::unique_ptr<Tile> tile);
+  // Tiles on the last Prefetch path that are not resident, nearest first, as
+  // many as fit in the memory bound beside the resident ones (what an
+  // asynchronous source should fetch ahead).
+  std::vector<TileRef> MissingOnPath() const;
+  // Index entry of a (level id, i, j); nullopt if the index has no such tile.
+  std::optional<TileRef> Find(int level, int i, int j) const;
+
  private:
+  void CheckAgainstIndex(const TileKey& k, const Tile& t) const;
+  std::set<TileKey> KeepSet() const;
   std::vector<TileKey> OwnersInDisc(double north_m, double east_m, double radius_m) const;
   Level::Slot& SlotOf(const TileKey& k) { return levels_[k.level_slot].slots[SlotIndex(k)]; }
   std::size_t SlotIndex(const TileKey& k) const {
@@ -131,6 +161,7 @@ class TileCache {
   std::vector<Level> levels_;
   std::map<TileKey, std::unique_ptr<Tile>> resident_;
   std::set<TileKey> required_;           // last Ensure()d disc
+  std::set<TileKey> pending_;            // last Want()ed disc
   std::vector<TileKey> wanted_;          // last Prefetch path, nearest first
   TileCacheStats stats_;
 
@@ -140,6 +171,7 @@ class TileCache {
   std::deque<TileKey> queue_;
   std::set<TileKey> queued_or_running_;
   std::vector<std::pair<TileKey, std::unique_ptr<Tile>>> done_;
+  std::vector<std::unique_ptr<Tile>> trash_;  // evicted tiles the worker unmaps (munmap of 4 MB: ~0.2 ms)
   std::size_t inflight_bytes_{0};
   bool stop_{false};
   std::thread worker_;

@@ -9,8 +9,9 @@
 // and n = tile_size / res + 1: it covers north [i*step, i*step + size] and
 // east [j*step, j*step + size]; neighbours share `overlap_m` of nodes, which
 // hold bit-identical values because they are the same lattice nodes.
-// Each node stores the seabed's NED z (m, + down) below that node, as float32;
-// NaN = no data (never invented).
+// Each node stores the seabed's depth below the sea surface (m, + down) at
+// that horizontal position of the flat simulation frame (tiler.hpp,
+// geodesy.hpp LocalFrame::LatLonOf), as float32; NaN = no data (never invented).
 //
 // File (.shtile): a 96-byte little-endian TileHeader, then rows*cols float32
 // row-major (row = north index, col = east index). It is mmap-ed on load and
@@ -142,6 +143,8 @@ struct TileIndex {
 
 // YAML; errors (TileFormatError) name the file and the field.
 TileIndex ReadTileIndex(const std::string& path);
+// The same from the text of an index.yaml received from elsewhere; `name` in errors.
+TileIndex ParseTileIndex(const std::string& yaml_text, const std::string& name);
 void WriteTileIndex(const std::string& path, const TileIndex& index);
 
 }  // namespace shoal::world

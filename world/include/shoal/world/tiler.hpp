@@ -2,17 +2,18 @@
 // Offline tiler: a DEM in its source CRS -> square bathymetry tiles in a
 // local NED frame + index.yaml (format: tile_format.hpp).
 //
-// Each output node's NED position (gn*res, ge*res, z) is mapped EXACTLY to
-// the source CRS through LocalFrame (WGS84, ECEF) and PROJ, and the source is
-// sampled bilinearly there. The node stores the NED z at which the seabed
-// (geodetic height = -depth; the DEM's vertical datum is taken as the sea
-// surface, ellipsoid height 0) meets the NED vertical through the node: a
-// short fixed-point iteration on z, since the point's lat/lon depend on z.
-// Thus a tile is the seabed as a height field over the Cartesian NED plane,
-// and a consumer in another NED frame needs only a rigid transform (no PROJ
-// at run time). No-data source cells make NaN nodes, never invented values;
-// their count is reported per tile and per level. Tiles whose nodes are all
-// no-data are not written (counted as empty).
+// Each output node sits at a horizontal position (gn*res, ge*res) of the
+// simulation's flat frame (geodesy.hpp: the physics is a flat tangent-plane
+// model, z = depth below the LOCAL sea surface). The node is mapped EXACTLY
+// to lat/lon through LocalFrame::LatLonOf (WGS84, ECEF) and to the source
+// CRS through PROJ, the source is sampled bilinearly there, and the node
+// stores that DEPTH below the sea surface (the DEM's vertical datum is taken
+// as the sea surface). It is not the tangent-plane z, which would put the
+// seabed 31 m deeper 20 km from the origin (d^2 / 2R). A consumer whose
+// frame has another origin maps its horizontal positions through lat/lon
+// (geodesy only, no PROJ at run time). No-data source cells make NaN nodes,
+// never invented values; their count is reported per tile and per level.
+// Tiles whose nodes are all no-data are not written (counted as empty).
 //
 // Several levels (resolutions) share one index and one origin: building into
 // a directory with an index.yaml adds or replaces level `level` there.

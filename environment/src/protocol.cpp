@@ -1,0 +1,122 @@
+#include "shoal/environment/protocol.hpp"
+
+#include <cmath>
+
+#include "shoal/environment/error.hpp"
+
+namespace shoal::environment {
+namespace {
+
+const CellSpan* Spans(const Cell& c, int axis) {
+  const CellSpan* s[4] = {&c.time_s, &c.depth_m, &c.lat_deg, &c.lon_deg};
+  return s[axis];
+}
+
+std::size_t Ceil(std::size_t n, std::size_t stride) { return (n + stride - 1) / stride; }
+
+}  // namespace
+
+void FillCellMessage(const Cell& cell, const std::vector<VariableInfo>& variables, shoal::env_cell_t* msg) {
+  msg->flags = static_cast<std::int32_t>(cell.flags);
+  for (int a = 0; a < 4; ++a) {
+    const CellSpan& s = *Spans(cell, a);
+    msg->span_lo[a] = s.lo;
+    msg->span_hi[a] = s.hi;
+    msg->inv_width[a] = s.inv_width;
+    msg->contain_lo[a] = s.contain_lo;
+    msg->contain_hi[a] = s.contain_hi;
+  }
+  msg->num_variables = cell.num_variables;
+  msg->names.clear();
+  msg->standard_names.clear();
+  msg->units.clear();
+  for (const VariableInfo& v : variables) {
+    msg->names.push_back(v.name);
+    msg->standard_names.push_back(v.standard_name);
+    msg->units.push_back(v.units);
+  }
+  // An outside-grid cell answers NaN everywhere: no corner values needed.
+  const bool outside = (cell.flags & kOutsideGrid) != 0;
+  const std::size_t n =
+      outside ? 0 : static_cast<std::size_t>(Cell::kSlices * Cell::kCorners * cell.num_variables);
+  msg->values.assign(cell.values.begin(), cell.values.begin() + static_cast<std::ptrdiff_t>(n));
+  msg->num_values = static_cast<std::int32_t>(n);
+}
+
+Cell CellFromMessage(const shoal::env_cell_t& msg) {
+  const std::string where = "env_cell_t from " + msg.sender + " (request " + std::to_string(msg.request_id) + ")";
+  if (msg.num_variables < 0 || msg.num_variables > kMaxVariables) {
+    throw EnvironmentError(where + ": num_variables " + std::to_string(msg.num_variables) + " outside 0.." +
+                           std::to_string(kMaxVariables));
+  }
+  Cell cell;
+  cell.num_variables = msg.num_variables;
+  cell.flags = static_cast<std::uint32_t>(msg.flags);
+  const bool outside = (cell.flags & kOutsideGrid) != 0;
+  const int expected = outside ? 0 : Cell::kSlices * Cell::kCorners * msg.num_variables;
+  if (msg.num_values != expected) {
+    throw EnvironmentError(where + ": num_values " + std::to_string(msg.num_values) + ", expected " +
+                           std::to_string(expected));
+  }
+  CellSpan* spans[4] = {&cell.time_s, &cell.depth_m, &cell.lat_deg, &cell.lon_deg};
+  for (int a = 0; a < 4; ++a) {
+    *spans[a] = {msg.span_lo[a], msg.span_hi[a], msg.inv_width[a], msg.contain_lo[a], msg.contain_hi[a]};
+  }
+  cell.values.fill(std::nan(""));
+  std::copy(msg.values.begin(), msg.values.end(), cell.values.begin());
+  return cell;
+}
+
+std::vector<VariableInfo> VariablesFromMessage(const shoal::env_cell_t& msg) {
+  std::vector<VariableInfo> v(static_cast<std::size_t>(std::max(0, msg.num_variables)));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    v[i].name = msg.names[i];
+    v[i].standard_name = msg.standard_names[i];
+    v[i].units = msg.units[i];
+  }
+  return v;
+}
+
+void FillPointCloud(const Grid& grid, const std::string& variable, double t_s, int max_points,
+                    shoal::env_pointcloud_t* msg) {
+  msg->lat_deg.clear();
+  msg->lon_deg.clear();
+  msg->depth_m.clear();
+  msg->value.clear();
+  msg->num_points = 0;
+  msg->error.clear();
+  const int var = grid.Find(variable);
+  if (var < 0) {
+    msg->variable = variable;
+    msg->error = "no variable '" + variable + "' in the dataset";
+    return;
+  }
+  const VariableInfo& info = grid.variables()[static_cast<std::size_t>(var)];
+  msg->variable = info.name;
+  msg->standard_name = info.standard_name;
+  msg->units = info.units;
+  const std::size_t cap = static_cast<std::size_t>(max_points > 0 ? std::min(max_points, kDefaultPointCloudPoints)
+                                                                   : kDefaultPointCloudPoints);
+  const Axis& d = grid.depth_m();
+  const Axis& la = grid.lat_deg();
+  const Axis& lo = grid.lon_deg();
+  std::size_t stride = 1;
+  while (Ceil(d.size(), stride) * Ceil(la.size(), stride) * Ceil(lo.size(), stride) > cap) ++stride;
+  for (int a = 0; a < 3; ++a) msg->stride[a] = static_cast<std::int32_t>(stride);
+  for (std::size_t id = 0; id < d.size(); id += stride) {
+    for (std::size_t ila = 0; ila < la.size(); ila += stride) {
+      for (std::size_t ilo = 0; ilo < lo.size(); ilo += stride) {
+        const Position p{la[ila], lo[ilo], d[id]};
+        const double v = Interpolate(grid, p, t_s, var);
+        if (std::isnan(v)) continue;
+        msg->lat_deg.push_back(p.lat_deg);
+        msg->lon_deg.push_back(p.lon_deg);
+        msg->depth_m.push_back(p.depth_m);
+        msg->value.push_back(static_cast<float>(v));
+      }
+    }
+  }
+  msg->num_points = static_cast<std::int32_t>(msg->value.size());
+}
+
+}  // namespace shoal::environment

@@ -1,0 +1,135 @@
+// Worst physics-step time during tile changes in a vehicle run: a Tethys
+// VehicleSim at full thrust (~2 m/s) over a row of 1000 m / 1 m tiles (the
+// Portuguese Ledge layout, 4 MB each), 20 ms substeps, Ensure() before every
+// substep as the vehicle node does, for ~5.5 km (7 tile changes). Figures:
+// median and worst substep (Ensure + Step), worst on a substep where the
+// resident tile set changed, and their ratio (target: <= 2).
+//   Arg 0: no prefetch, tiles read inside Ensure (what a late tile costs).
+//   Arg 1: Prefetch every 200 ms window on the loader thread (the node's setting).
+// (Links the vehicle library: a figure of the whole step, not a world/ dependency.)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "shoal/vehicle/model_loader.hpp"
+#include "shoal/vehicle/vehicle_sim.hpp"
+#include "shoal/world/tiled_seabed.hpp"
+
+namespace shoal::world {
+namespace {
+
+const Geodetic kOrigin{36.80, -121.90, 0.0};
+
+std::string WriteTileRow(int count) {
+  const auto dir = std::filesystem::temp_directory_path() / "shoal_bench_seabed_steps";
+  std::filesystem::create_directories(dir);
+  TileIndex index;
+  index.origin = kOrigin;
+  TileLevel l;
+  l.resolution_m = 1.0;
+  l.tile_size_m = 1000.0;
+  l.overlap_m = 250.0;
+  l.nodes_per_side = 1001;
+  l.step_nodes = 750;
+  l.i_min = l.i_max = 0;
+  l.j_min = 0;
+  l.j_max = count - 1;
+  l.source = "benchmark plane";
+  l.built_by = "bench_seabed_steps";
+  const int n = l.nodes_per_side;
+  std::vector<float> nodes(static_cast<std::size_t>(n) * n);
+  for (int j = 0; j < count; ++j) {
+    const std::int64_t ge0 = static_cast<std::int64_t>(j) * l.step_nodes;
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        nodes[static_cast<std::size_t>(r) * n + c] = static_cast<float>(60.0 + 0.002 * static_cast<double>(ge0 + c));
+    const TileHeader h = MakeTileHeader(0, 0, j, n, n, 0, ge0, 1.0, nodes);
+    TileInfo t;
+    t.i = 0;
+    t.j = j;
+    t.file = "t" + std::to_string(j) + ".shtile";
+    t.bytes = sizeof(TileHeader) + h.payload_bytes;
+    t.min_depth_m = h.min_depth_m;
+    t.max_depth_m = h.max_depth_m;
+    const auto path = dir / t.file;
+    if (!std::filesystem::exists(path) || std::filesystem::file_size(path) != t.bytes) WriteTile(path.string(), h, nodes);
+    l.tiles.push_back(t);
+  }
+  index.levels.push_back(l);
+  WriteTileIndex((dir / "index.yaml").string(), index);
+  return dir.string();
+}
+
+void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
+  const bool prefetch = state.range(0) == 1;
+  const std::string dir = WriteTileRow(8);
+  const vehicle::VehicleParams params = vehicle::LoadVehicleModel(SHOAL_SOURCE_DIR "/vehicle/models/tethys.yaml");
+  double median_us = 0, worst_us = 0, worst_change_us = 0;
+  std::size_t changes = 0, steps = 0;
+  for (auto _ : state) {
+    auto src = std::make_shared<FileTileSource>(dir);
+    TileCacheParams cp;
+    cp.background_loading = prefetch;
+    cp.max_resident_bytes = 4 * (96 + 1001u * 1001u * 4u);
+    TiledSeabed seabed(src->ReadIndex(), src, kOrigin, cp);
+    vehicle::InitialState init;
+    init.p_ned_m = {500.0, 150.0, 20.0};
+    init.rpy_rad = {0.0, 0.0, M_PI / 2};
+    vehicle::VehicleSim sim(params, init);
+    sim.SetSeabed(&seabed);
+    vehicle::ActuatorCommand cmd;
+    cmd.prop_omega_radps = params.propeller.max_omega_radps;
+    std::vector<double> us;
+    std::vector<bool> changed;
+    const double dt = 0.02;
+    const int n_steps = static_cast<int>(2800.0 / dt);  // ~5.5 km
+    us.reserve(static_cast<std::size_t>(n_steps));
+    // The tiles under the start are loaded before the run (the node does it in its constructor).
+    seabed.Ensure(init.p_ned_m.x(), init.p_ned_m.y(), 50.0);
+    for (int k = 0; k < n_steps; ++k) {
+      const auto t = sim.truth();
+      const auto before = seabed.cache().stats();
+      const auto t0 = std::chrono::steady_clock::now();
+      if (prefetch && k % 10 == 0) {
+        const Eigen::Vector3d v = t.r_ned_from_body * t.v_body_mps;
+        seabed.Prefetch(t.p_ned_m.x(), t.p_ned_m.y(), v.x(), v.y(), 120.0, 300.0);
+      }
+      seabed.Ensure(t.p_ned_m.x(), t.p_ned_m.y(), 50.0);
+      sim.Step(cmd, vehicle::WaterSample{}, dt);
+      const auto t1 = std::chrono::steady_clock::now();
+      const auto after = seabed.cache().stats();
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      changed.push_back(after.sync_loads + after.background_loads + after.evictions !=
+                        before.sync_loads + before.background_loads + before.evictions);
+    }
+    std::vector<double> sorted = us;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    median_us = sorted[sorted.size() / 2];
+    worst_us = *std::max_element(us.begin(), us.end());
+    worst_change_us = 0;
+    changes = 0;
+    for (std::size_t k = 0; k < us.size(); ++k) {
+      if (changed[k]) {
+        ++changes;
+        worst_change_us = std::max(worst_change_us, us[k]);
+      }
+    }
+    steps = us.size();
+    state.counters["east_km"] = sim.truth().p_ned_m.y() / 1e3;
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["tile_change_steps"] = static_cast<double>(changes);
+  state.counters["median_step_us"] = median_us;
+  state.counters["worst_step_us"] = worst_us;
+  state.counters["worst_change_step_us"] = worst_change_us;
+  state.counters["worst_change_over_median"] = worst_change_us / median_us;
+}
+BENCHMARK(BM_VehicleStepsDuringTileChanges)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace shoal::world
+
+BENCHMARK_MAIN();
