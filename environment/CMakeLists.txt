@@ -9,8 +9,8 @@ shoal_add_library(shoal_environment
 # The LCM side: the server node (EnvironmentNode, `shoal-environment serve`)
 # and the vehicle's client (EnvClient), over the messages in protocol.hpp.
 shoal_add_library(shoal_environment_node
-  SOURCES src/protocol.cpp src/environment_node.cpp src/env_client.cpp src/serve.cpp
-  DEPS shoal_environment shoal_runtime)
+  SOURCES src/protocol.cpp src/environment_node.cpp src/env_client.cpp src/served_world.cpp src/serve.cpp
+  DEPS shoal_environment shoal_runtime shoal_tile_server)
 
 shoal_add_executable(shoal-environment SOURCES src/main.cpp DEPS shoal_environment_node)
 

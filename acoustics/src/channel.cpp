@@ -316,7 +316,9 @@ struct Channel::Impl {
       events.push({m.busy_until_s, EventType::kRequest, e.k1, e.k2, e.ref});
       return;
     }
-    if (!m.modem_on.OnAt(e.t_s) || (r.kind == Kind::kPing && !m.dat_on.OnAt(e.t_s))) {
+    // The data modem and the DAT transponder are separate devices: a ping
+    // needs only the DAT, a message only the modem.
+    if (r.kind == Kind::kPing ? !m.dat_on.OnAt(e.t_s) : !m.modem_on.OnAt(e.t_s)) {
       // Nothing goes on the water. A ping still ends in a timeout fix, so the
       // controller sees the same outcome as an unanswered ping.
       if (r.kind == Kind::kData) {
@@ -362,7 +364,7 @@ struct Channel::Impl {
     --op.replies_pending;
     const std::size_t ti = index_of.at(op.target);
     ModemState& m = modems[ti];
-    if (m.busy_until_s > e.t_s || !m.modem_on.OnAt(e.t_s) || !m.dat_on.OnAt(e.t_s)) {
+    if (m.busy_until_s > e.t_s || !m.dat_on.OnAt(e.t_s)) {
       ++m.stats.dat_replies_suppressed;
     } else {
       Transmission tx;
@@ -410,7 +412,9 @@ struct Channel::Impl {
     const ModemParams& txm = modems[tx.modem].params;
     *snr_db = a.rl_db - modems[tx.modem].noise_level_db;
     if (tx.corrupted) return Fate::kFault;
-    if (rx.modem_on.OffDuring(a.t_first_s, a.t_full_s)) return Fate::kModemOff;
+    // Messages need the receiver's modem, pings and replies its DAT.
+    const auto& device_on = tx.kind == Kind::kData ? rx.modem_on : rx.dat_on;
+    if (device_on.OffDuring(a.t_first_s, a.t_full_s)) return Fate::kModemOff;
     if (rx.params.half_duplex) {
       for (const Busy& b : rx.busy) {
         if (Overlap(a.t_first_s, a.t_full_s, b.start_s, b.end_s)) return Fate::kHalfDuplex;

@@ -1,4 +1,5 @@
 // shoal-environment serve: the environment server as its own process.
+#include "shoal/environment/served_world.hpp"
 #include <iostream>
 #include <stdexcept>
 
@@ -37,11 +38,16 @@ int Serve(const std::vector<std::string>& args, std::ostream& /*out*/, std::ostr
     timing.resend_after =
         std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", scenario.resend_ms) * 1e3));
     runtime::Bus bus(runtime::BusConfigFromArgs(a));
-    EnvironmentNode node(bus, scenario, a.Get("run-id"), timing);
-    const auto& g = node.grid();
-    err << "shoal-environment: serving " << node.dataset() << " (" << g.time_s().size() << " x "
-        << g.depth_m().size() << " x " << g.lat_deg().size() << " x " << g.lon_deg().size() << ", "
-        << g.num_variables() << " variables) for run " << a.Get("run-id") << "\n";
+    ServedWorld node(bus, scenario, a.Get("run-id"), timing);
+    if (const auto* env = node.ocean()) {
+      const auto& g = env->grid();
+      err << "shoal-environment: serving " << env->dataset() << " (" << g.time_s().size() << " x "
+          << g.depth_m().size() << " x " << g.lat_deg().size() << " x " << g.lon_deg().size() << ", "
+          << g.num_variables() << " variables) for run " << a.Get("run-id") << "\n";
+    }
+    if (scenario.world.tiles_from_server) {
+      err << "shoal-environment: serving bathymetry tiles from " << scenario.Resolve(scenario.world.bathymetry) << "\n";
+    }
     const bool ok = runtime::RunLoop(
         bus, [&](runtime::WallClock::time_point now) { node.Poll(now); }, [&] { return node.ended(); },
         std::chrono::seconds(30));

@@ -4,3 +4,4 @@
 shoal_add_library(shoal_tile_server
   SOURCES src/tile_server.cpp src/tile_wire.cpp
   DEPS shoal_bathymetry shoal_runtime shoal_lcmtypes)
+

@@ -18,7 +18,7 @@ std::string Stem(const std::string& file) {
 
 WorldSpec ParseWorld(const ConfigNode& w) {
   w.AllowKeys({"origin_lat_deg", "origin_lon_deg", "seabed_depth_m", "ocean_data", "bathymetry",
-               "tile_radius_m", "current_ned_mps"});
+               "tile_radius_m", "tiles_from_server", "current_ned_mps"});
   WorldSpec s;
   s.origin_lat_deg = w.Double("origin_lat_deg", -89.0, 89.0, s.origin_lat_deg);
   s.origin_lon_deg = w.Double("origin_lon_deg", -180.0, 360.0, s.origin_lon_deg);
@@ -26,6 +26,8 @@ WorldSpec ParseWorld(const ConfigNode& w) {
   s.ocean_data = w.String("ocean_data", "");
   s.bathymetry = w.String("bathymetry", "");
   s.tile_radius_m = w.Double("tile_radius_m", 10.0, 50000.0, s.tile_radius_m);
+  s.tiles_from_server = w.Bool("tiles_from_server", false);
+  if (s.tiles_from_server && s.bathymetry.empty()) w.Fail("tiles_from_server", "needs world.bathymetry");
   if (w.Has("current_ned_mps")) {
     const auto c = w.Doubles("current_ned_mps", 3);
     for (int i = 0; i < 3; ++i) {

@@ -344,7 +344,28 @@ TEST(Faults, ModemOffNeitherSendsNorHears) {
   EXPECT_EQ(st.per_modem.at(2).lost_modem_off, 1u);
   EXPECT_EQ(st.per_modem.at(2).rejected_modem_off, 1u);
   EXPECT_EQ(st.per_modem.at(1).dat_timeouts, 1u);
-  EXPECT_EQ(st.per_modem.at(2).dat_replies_suppressed, 1u);
+  // The ping never reaches a switched-off transponder, so nothing is even suppressed.
+  EXPECT_EQ(st.per_modem.at(2).dat_replies_suppressed, 0u);
+}
+
+TEST(Faults, ADeadModemLeavesTheDatWorking) {
+  // The LRAUV's DAT is its own device: a dead data modem still answers pings
+  // (the hot-bunking "SV modem dead" variant depends on it).
+  Channel ch(QuietChannel(), {Modem(1), Modem(2)}, 3);
+  int fixes = 0, valid = 0;
+  test::Run(ch, {1, 2}, [](std::int32_t a, double) { return a == 1 ? At(0, 0, 0) : At(200, 0, 0); }, 0, 8'000'000,
+            200'000, [&](std::int64_t t, const Deliveries& d, Channel& c) {
+              if (t == 0) c.SetModemEnabled(t, 2, false);
+              if (t == 1'000'000) c.Ping(t, 1, 2);
+              if (d.count(1)) {
+                for (const auto& f : d.at(1).dat_fixes) {
+                  ++fixes;
+                  valid += f.valid ? 1 : 0;
+                }
+              }
+            });
+  EXPECT_EQ(fixes, 1);
+  EXPECT_EQ(valid, 1);
 }
 
 TEST(SoundSpeedUpdate, MackenzieProfileSetsTheDelay) {

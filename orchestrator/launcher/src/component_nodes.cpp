@@ -5,6 +5,7 @@
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/acoustics/node_setup.hpp"
 #include "shoal/controller/config.hpp"
+#include "shoal/environment/served_world.hpp"
 #include "shoal/controller/node.hpp"
 #include "shoal/vehicle/vehicle_node.hpp"
 #include "shoal/vehicle/water_factory.hpp"
@@ -55,6 +56,17 @@ class EmbeddedAcoustics final : public EmbeddedNode {
   acoustics::AcousticsNode node_;
 };
 
+class EmbeddedWorld final : public EmbeddedNode {
+ public:
+  EmbeddedWorld(runtime::Bus& bus, const runtime::Scenario& s, const RunContext& ctx)
+      : node_(bus, s, ctx.run_id, ctx.timing) {}
+  void Poll(runtime::WallClock::time_point now) override { node_.Poll(now); }
+  bool ended() const override { return node_.ended(); }
+
+ private:
+  environment::ServedWorld node_;
+};
+
 std::vector<std::string> Common(const std::string& exe, const runtime::Scenario& s, const RunContext& ctx) {
   return {exe, "--scenario", s.file, "--run-id", ctx.run_id, "--seed", std::to_string(ctx.seed), "--resend-ms",
           std::to_string(static_cast<double>(ctx.timing.resend_after.count()) / 1000.0)};
@@ -76,6 +88,17 @@ std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunCont
     out.push_back(std::move(n));
   }
   return out;
+}
+
+std::vector<NodeSpec> EnvironmentNodeSpecs(const runtime::Scenario& s, const RunContext& ctx) {
+  if (!environment::ServedWorld::Needed(s)) return {};
+  NodeSpec n;
+  n.name = "environment";
+  n.kind = "environment";
+  n.argv = {"shoal-environment", "serve", "--scenario", s.file, "--run-id", ctx.run_id, "--resend-ms",
+            std::to_string(static_cast<double>(ctx.timing.resend_after.count()) / 1000.0)};
+  n.make = [&s, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedWorld>(bus, s, ctx); };
+  return {n};
 }
 
 std::vector<NodeSpec> AcousticsNodeSpecs(const runtime::Scenario& s, const RunContext& ctx) {

@@ -82,10 +82,10 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list) {
   std::vector<AssertionSpec> out;
   for (const auto& n : list.Items()) {
     n.AllowKeys({"name", "kind", "vehicle", "other", "match", "value", "tolerance", "min", "max", "after_s",
-                 "before_s", "stat"});
+                 "before_s", "stat", "field"});
     AssertionSpec a;
     a.kind = n.OneOf("kind", {"event", "no_event", "range_below", "depth_within", "pitch_within", "speed_mean",
-                              "yaw_rate_mean", "final_depth", "acoustic_stat"}, "");
+                              "yaw_rate_mean", "final_depth", "acoustic_stat", "sensor_within"}, "");
     if (a.kind.empty()) n.Fail("kind", "required key is missing");
     a.name = n.String("name", a.kind);
     a.after_s = n.Double("after_s", 0.0, 1e9, 0.0);
@@ -104,7 +104,12 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list) {
       a.other = n.String("other");
       a.value = n.Double("value", 0.0, 1e7);
     }
-    if (a.kind == "depth_within" || a.kind == "pitch_within" || a.kind == "final_depth") {
+    if (a.kind == "sensor_within") {
+      a.stat = n.OneOf("field", {"temperature_degc", "salinity_psu", "chlorophyll_ugpl", "altitude_m", "seabed_depth_m",
+                                 "depth_m"}, "");
+      if (a.stat.empty()) n.Fail("field", "required key is missing");
+    }
+    if (a.kind == "depth_within" || a.kind == "pitch_within" || a.kind == "final_depth" || a.kind == "sensor_within") {
       a.min = n.Double("min", -1e4, 1e5, -1e4);
       a.max = n.Double("max", -1e4, 1e5, 1e5);
       if (a.min > a.max) n.Fail("min", "must not exceed max");
@@ -191,6 +196,15 @@ AssertionResult Evaluate(const AssertionSpec& a, const RunLog& log) {
     if (a.kind == "pitch_within") x = s.truth.rpy_rad[1] * kRadToDeg;
     if (a.kind == "speed_mean") x = Speed(s);
     if (a.kind == "yaw_rate_mean") x = s.truth.w_body_radps[2];
+    if (a.kind == "sensor_within") {
+      if (a.stat == "temperature_degc") x = s.temperature_degc;
+      if (a.stat == "salinity_psu") x = s.salinity_psu;
+      if (a.stat == "chlorophyll_ugpl") x = s.chlorophyll_ugpl;
+      if (a.stat == "altitude_m") x = s.altitude_m;
+      if (a.stat == "seabed_depth_m") x = s.seabed_depth_m;
+      if (a.stat == "depth_m") x = s.depth_m;
+      if (!std::isfinite(x)) x = -1e300;  // no reading counts as out of range
+    }
     lo = std::min(lo, x);
     hi = std::max(hi, x);
     sum += x;
@@ -200,7 +214,7 @@ AssertionResult Evaluate(const AssertionSpec& a, const RunLog& log) {
     r.detail = "no samples after " + Fmt("%.0f s", a.after_s);
     return r;
   }
-  if (a.kind == "depth_within" || a.kind == "pitch_within") {
+  if (a.kind == "depth_within" || a.kind == "pitch_within" || a.kind == "sensor_within") {
     r.passed = lo >= a.min && hi <= a.max;
     r.detail = "range [" + Fmt("%.2f", lo) + ", " + Fmt("%.2f", hi) + "] (want [" + Fmt("%g", a.min) + ", " +
                Fmt("%g", a.max) + "])";

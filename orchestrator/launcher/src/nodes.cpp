@@ -21,7 +21,7 @@ class EmbeddedTestNode final : public EmbeddedNode {
 }  // namespace
 
 std::vector<NodeSpecBuilder>& NodeBuilders() {
-  static std::vector<NodeSpecBuilder> builders{TestNodeSpecs, AcousticsNodeSpecs, VehicleNodeSpecs, ControllerNodeSpecs};
+  static std::vector<NodeSpecBuilder> builders{TestNodeSpecs, EnvironmentNodeSpecs, AcousticsNodeSpecs, VehicleNodeSpecs, ControllerNodeSpecs};
   return builders;
 }
 

@@ -39,8 +39,9 @@ std::vector<VehicleSpec> ParseVehicles(const runtime::Scenario& s) {
       if (init.Has("north_m") || init.Has("east_m")) init.Fail("north_m", "give lat_deg/lon_deg or north_m/east_m, not both");
       const double lat = init.Double("lat_deg", -89.0, 89.0);
       const double lon = init.Double("lon_deg", -180.0, 360.0);
-      spec.p_ned_m = frame.ToNed({lat, lon, -depth});
-      spec.p_ned_m.z() = depth;  // depth below the surface, as the physics counts it
+      // The simulation's flat frame: horizontal position where the vertical
+      // through (lat, lon) meets the tangent plane, z = depth below the surface.
+      spec.p_ned_m = frame.ToFlat({lat, lon, -depth});
     } else {
       spec.p_ned_m = {init.Double("north_m", -1e6, 1e6, 0.0), init.Double("east_m", -1e6, 1e6, 0.0), depth};
     }

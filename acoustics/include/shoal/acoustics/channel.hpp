@@ -148,10 +148,11 @@ class Channel {
   Deliveries CollectUpTo(std::int64_t utime);
 
   // Faults, effective from utime (>= the last collected tick; per modem in
-  // time order). A modem that is off sends nothing (data requests are dropped,
-  // pings end in a timeout fix) and hears nothing (lost_modem_off); its
-  // transponder does not reply. With the DAT off, the modem still passes
-  // messages, but pings end in timeouts and the transponder does not reply.
+  // time order). The data modem and the DAT transponder are separate devices
+  // (as on the LRAUV). A modem that is off sends no messages (requests are
+  // dropped) and hears none (lost_modem_off); its DAT still pings and
+  // replies. With the DAT off, the modem still passes messages, but pings end
+  // in timeouts and the transponder does not reply.
   void SetModemEnabled(std::int64_t utime, std::int32_t address, bool enabled);
   void SetDatEnabled(std::int64_t utime, std::int32_t address, bool enabled);
   // Fault: the next data frame this modem starts transmitting at or after

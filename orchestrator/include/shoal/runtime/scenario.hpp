@@ -43,6 +43,7 @@ struct WorldSpec {
   std::string ocean_data;           // path (relative to the scenario file) or ""
   std::string bathymetry;           // tile index path or ""
   double tile_radius_m{500.0};      // tiles held around each vehicle, m
+  bool tiles_from_server{false};    // vehicles fetch tiles from the environment server over LCM
   double current_ned_mps[3]{0.0, 0.0, 0.0};  // uniform current when no ocean data, m/s
 };
 

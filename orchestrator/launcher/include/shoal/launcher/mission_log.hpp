@@ -35,14 +35,14 @@ RunLog ReadRunLog(const std::string& path, const std::string& run_id);
 struct AssertionSpec {
   std::string name;
   std::string kind;         // event | no_event | range_below | depth_within | pitch_within | speed_mean |
-                            // yaw_rate_mean | final_depth | acoustic_stat
+                            // yaw_rate_mean | final_depth | acoustic_stat | sensor_within
   std::string vehicle;
   std::string other;        // range_below: the second vehicle
   std::string match;        // event: substring of the event text
   double value{0}, tolerance{0}, min{0}, max{0};
   double after_s{0};        // ignore samples before this sim time
   double before_s{1e18};    // event / range: must happen before this sim time
-  std::string stat;         // acoustic_stat: which counter
+  std::string stat;         // acoustic_stat: which counter; sensor_within: which STATE field
 };
 
 std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list);

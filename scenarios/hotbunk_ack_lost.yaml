@@ -1,0 +1,43 @@
+# Fault: the first ACK frame of the SV is lost. The RV times out of the handshake, re-sends RELIEVE, the SV acknowledges again, and the retry succeeds.
+# Variant of hotbunk.yaml; see that file for the mission.
+name: hotbunk_ack_lost
+description: "Fault: the first ACK frame of the SV is lost. The RV times out of the handshake, re-sends RELIEVE, the SV acknowledges again, and the retry succeeds."
+tags: [fast]
+seed: 42
+duration_s: 900
+window_s: 0.2
+substep_s: 0.02
+world:
+  origin_lat_deg: 36.8
+  origin_lon_deg: -121.9
+  seabed_depth_m: 200
+acoustics:
+  max_range_m: 2500
+vehicles:
+  - name: sv
+    model: ../vehicle/models/tethys.yaml
+    initial: {lat_deg: 36.8, lon_deg: -121.9, depth_m: 20, yaw_deg: 90}
+    modem: {address: 1}
+    controller: {mission: hotbunk_sv, partner_address: 2, depth_m: 20, station_mode: drift}
+  - name: rv
+    model: ../vehicle/models/tethys.yaml
+    initial: {lat_deg: 36.7955, lon_deg: -121.9, depth_m: 0, yaw_deg: 0}
+    modem: {address: 2}
+    controller:
+      mission: hotbunk_rv
+      partner_address: 1
+      waypoint: {lat_deg: 36.7977, lon_deg: -121.9}
+      depth_m: 20
+      fast_speed_mps: 1.2
+      slow_speed_mps: 0.8
+      r1_m: 100
+      r2_m: 25
+      dat_ping_period_s: 10
+      ack_timeout_s: 30
+      handshake_retries: 3
+faults:
+  - {at_s: 0, vehicle: sv, kind: drop_next_frame}
+assertions:
+  - {name: first attempt timed out, kind: event, vehicle: rv, match: "event=HANDSHAKE_TIMEOUT attempt=1"}
+  - {name: retry succeeded, kind: event, vehicle: rv, match: "event=ACK_RECEIVED from=1 attempt=2"}
+  - {name: SV at the surface, kind: final_depth, vehicle: sv, max: 1.0}
