@@ -42,12 +42,13 @@ Bus::Bus(BusConfig config) : config_(std::move(config)) {
 Bus::~Bus() = default;
 
 std::string Bus::UrlForOffset(int offset) const {
-  if (config_.embedded) return "memq://";
+  if (config_.embedded) return config_.memq ? "memq://" : "shoal-direct://";
   return "udpm://" + config_.group + ":" + std::to_string(config_.base_port + offset) +
          "?ttl=" + std::to_string(config_.ttl);
 }
 
 Bus::Instance& Bus::InstanceFor(int offset) {
+  if (direct()) throw std::logic_error("Bus: the direct embedded queue has no LCM instance");
   const std::size_t i = config_.embedded ? 0 : static_cast<std::size_t>(offset);
   auto& slot = instances_.at(i);
   if (!slot) {
@@ -68,6 +69,13 @@ void Bus::SubscribeRaw(const std::string& channel, RawHandler h) {
 }
 
 void Bus::SubscribeRawOnOffset(int offset, const std::string& channel_regex, RawHandler h) {
+  if (direct()) {
+    handlers_.push_back(std::make_unique<RawHandler>(std::move(h)));
+    const bool re = channel_regex.find_first_of(".*+?[](){}|^$\\") != std::string::npos;
+    direct_subs_.push_back({channel_regex, re, handlers_.back().get()});
+    direct_routes_.clear();
+    return;
+  }
   auto& inst = InstanceFor(offset);
   if (channel_regex.find_first_of(".*+?[](){}|^$\\") == std::string::npos) {
     exact_subs_.push_back(channel_regex);
@@ -97,7 +105,40 @@ void Bus::NotePublish(const std::string& channel) {
   if (config_.embedded && HasHandler(channel)) ++queued_;
 }
 
+const std::vector<Bus::RawHandler*>& Bus::DirectHandlers(const std::string& channel) {
+  auto it = direct_routes_.find(channel);
+  if (it != direct_routes_.end()) return it->second;
+  std::vector<RawHandler*> hs;
+  for (const auto& sub : direct_subs_) {
+    if (sub.is_regex ? std::regex_match(channel, std::regex(sub.pattern)) : sub.pattern == channel) {
+      hs.push_back(sub.handler);
+    }
+  }
+  return direct_routes_.emplace(channel, std::move(hs)).first->second;
+}
+
+void Bus::EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes) {
+  if (DirectHandlers(channel).empty()) return;
+  direct_queue_.push_back({channel, std::move(bytes)});
+}
+
 int Bus::HandleOnce(int timeout_ms) {
+  if (direct()) {
+    if (direct_queue_.empty()) {
+      if (timeout_ms > 0) ::poll(nullptr, 0, timeout_ms);
+      return 0;
+    }
+    DirectMsg m = std::move(direct_queue_.front());
+    direct_queue_.pop_front();
+    lcm::ReceiveBuffer rb{};
+    rb.data = m.bytes.data();
+    rb.data_size = static_cast<std::uint32_t>(m.bytes.size());
+    rb.recv_utime = 0;
+    // Copy: a handler may subscribe (and so rebuild the routes) while we iterate.
+    const std::vector<RawHandler*> hs = DirectHandlers(m.channel);
+    for (RawHandler* h : hs) (*h)(rb, m.channel);
+    return 1;
+  }
   if (config_.embedded && queued_ > 0 && instances_[0]) {
     --queued_;
     instances_[0]->lcm->handle();
@@ -132,6 +173,7 @@ int Bus::HandleOnce(int timeout_ms) {
 bool UdpmSelfTest(const BusConfig& config, int timeout_ms, std::string* why) {
   BusConfig c = config;
   c.embedded = false;
+  c.memq = false;
   try {
     Bus bus(c);
     bool got = false;

@@ -70,7 +70,8 @@ std::vector<std::string> Args::Unknown(const std::vector<std::string>& known) co
 
 BusConfig BusConfigFromArgs(const Args& a) {
   BusConfig c;
-  c.embedded = a.Flag("embedded");
+  c.memq = a.Flag("memq");
+  c.embedded = a.Flag("embedded") || c.memq;
   c.group = a.Get("lcm-group", c.group);
   c.base_port = static_cast<int>(a.GetInt("lcm-port", c.base_port));
   c.ttl = static_cast<int>(a.GetInt("lcm-ttl", c.ttl));

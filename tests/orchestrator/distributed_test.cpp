@@ -87,6 +87,12 @@ TEST_F(Distributed, EmbeddedAndDistributedRunsLogIdenticalStates) {
   EXPECT_NE(summary.find("\"mode\":\"distributed\""), std::string::npos);
 }
 
+TEST_F(Distributed, TheDirectQueueAndMemqGiveTheSameStates) {
+  RunShoal(nullptr, scenario(), dir_.path() + "/direct", "--embedded");
+  RunShoal(nullptr, scenario(), dir_.path() + "/memq", "--memq");
+  EXPECT_EQ(LoggedStates(dir_.path() + "/direct/log.lcm"), LoggedStates(dir_.path() + "/memq/log.lcm"));
+}
+
 TEST_F(Distributed, TenPercentPacketLossGivesBitIdenticalStates) {
   NetNs clean("clean"), lossy("lossy");
   // Drop 10% of every UDP datagram received in the lossy namespace (all of

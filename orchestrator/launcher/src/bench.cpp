@@ -26,7 +26,7 @@ using runtime::WallClock;
 
 namespace {
 const char* kBenchUsage =
-    "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|distributed|both]\n"
+    "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|memq|distributed|all]\n"
     "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--duration-s S]\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
@@ -53,6 +53,7 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
                        const std::string& bin_dir) {
   runtime::BusConfig bc = bus_config;
   bc.embedded = embedded;
+  if (!embedded) bc.memq = false;
   runtime::Bus bus(bc);
   const std::string run_id = "bench-sync-" + std::to_string(::getpid()) + "-" + std::to_string(n);
   orchestrator::OrchestratorParams p;
@@ -94,7 +95,7 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
     ::waitpid(pid, &st, WNOHANG);
   }
   SyncBenchRow r;
-  r.mode = embedded ? "embedded" : "distributed";
+  r.mode = embedded ? (bc.memq ? "memq" : "embedded") : "distributed";
   r.participants = n;
   r.windows = orch.windows();
   const double wall = orch.wall_s();
@@ -184,26 +185,35 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
   std::vector<int> ns;
   for (const auto& s : runtime::SplitList(a.Get("participants", "1,2,4,8,16"))) ns.push_back(std::stoi(s));
   const long long windows = a.GetInt("windows", 5000);
-  const std::string mode = a.Get("mode", "both");
-  const auto bus = runtime::BusConfigFromArgs(a);
-  std::vector<bool> modes;
-  if (mode == "embedded" || mode == "both") modes.push_back(true);
-  if (mode == "distributed" || mode == "both") {
+  const std::string mode = a.Get("mode", "all");
+  auto bus = runtime::BusConfigFromArgs(a);
+  struct Mode {
+    bool embedded, memq;
+  };
+  std::vector<Mode> modes;
+  if (mode != "embedded" && mode != "memq" && mode != "distributed" && mode != "all") {
+    std::cerr << "shoal bench sync: --mode must be embedded, memq, distributed or all\n";
+    return kExitUsage;
+  }
+  if (mode == "embedded" || mode == "all") modes.push_back({true, false});
+  if (mode == "memq" || mode == "all") modes.push_back({true, true});
+  if (mode == "distributed" || mode == "all") {
     std::string why;
     if (!runtime::UdpmSelfTest(bus, 500, &why)) {
       std::cerr << NoMulticastHelp(why);
       if (mode == "distributed") return kExitEnvironment;
     } else {
-      modes.push_back(false);
+      modes.push_back({false, false});
     }
   }
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("shoal bench sync: %lld windows per row, %u cores\n", windows, cores);
   std::printf("%-12s %12s %14s %14s %22s\n", "mode", "participants", "windows/s", "us/window",
               "cpu us/window (this process)");
-  for (bool emb : modes) {
+  for (const Mode& m : modes) {
+    bus.memq = m.memq;
     for (int n : ns) {
-      const auto r = BenchSync(emb, n, emb ? windows * 10 : windows, bus, bin_dir);
+      const auto r = BenchSync(m.embedded, n, m.embedded ? windows * 10 : windows, bus, bin_dir);
       std::printf("%-12s %12d %14.0f %14.2f %22.2f\n", r.mode.c_str(), r.participants, r.windows_per_s,
                   r.us_per_window, r.launcher_cpu_us_per_window);
       std::fflush(stdout);

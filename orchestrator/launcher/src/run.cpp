@@ -244,7 +244,7 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
   recorder.reset();
   const double wall_s = std::chrono::duration<double>(WallClock::now() - t_start).count();
 
-  SummaryInput si{scenario, opt.embedded ? "embedded" : "distributed", ctx.seed, ctx.run_id, orch_json, log_path, wall_s, {}};
+  SummaryInput si{scenario, opt.embedded ? (ctx.bus.memq ? "embedded-memq" : "embedded") : "distributed", ctx.seed, ctx.run_id, orch_json, log_path, wall_s, {}};
   for (const auto& c : children) {
     si.exits.push_back({c.name, WIFEXITED(c.status) ? WEXITSTATUS(c.status) : -1,
                         WIFSIGNALED(c.status) ? WTERMSIG(c.status) : 0});

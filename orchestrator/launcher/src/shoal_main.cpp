@@ -43,9 +43,10 @@ const char* kUsage =
     "            3 machine problem (no multicast route, missing tool), 4 run aborted\n";
 
 const char* kRunUsage =
-    "usage: shoal run SCENARIO [--embedded] [--out DIR] [--rtf X|max] [--seed N] [--quiet]\n"
+    "usage: shoal run SCENARIO [--embedded|--memq] [--out DIR] [--rtf X|max] [--seed N] [--quiet]\n"
     "Runs SCENARIO (YAML). Distributed (default): one process per node over udpm\n"
-    "multicast; --embedded: every node in this process over memq://, same results.\n"
+    "multicast; --embedded: every node in this process over a direct in-process\n"
+    "queue; --memq: the same over LCM's memq:// provider. Same results in all three.\n"
     "  --out DIR     run directory (default runs/<scenario>-<UTC stamp>)\n"
     "  --rtf X       pace at X sim seconds per wall second (default max)\n"
     "  --seed N      override the scenario's seed\n"
@@ -58,7 +59,7 @@ int RunMain(int argc, char** argv) {
     std::cout << kRunUsage << runtime::kBusFlagsHelp;
     return 0;
   }
-  const auto unknown = a.Unknown({"embedded", "out", "rtf", "seed", "quiet", "no-log", "lcm-group", "lcm-port", "lcm-ttl"});
+  const auto unknown = a.Unknown({"embedded", "memq", "out", "rtf", "seed", "quiet", "no-log", "lcm-group", "lcm-port", "lcm-ttl"});
   if (!unknown.empty() || a.positional().size() != 1) {
     std::cerr << "shoal run: " << (unknown.empty() ? "give exactly one SCENARIO" : "unknown option " + unknown.front())
               << "\n" << kRunUsage;
@@ -66,7 +67,7 @@ int RunMain(int argc, char** argv) {
   }
   launcher::RunOptions o;
   try {
-    o.embedded = a.Flag("embedded");
+    o.embedded = a.Flag("embedded") || a.Flag("memq");
     o.out_dir = a.Get("out");
     const std::string rtf = a.Get("rtf", "max");
     o.rtf = rtf == "max" ? 0.0 : a.GetDouble("rtf", 0.0);

@@ -1,6 +1,10 @@
 #pragma once
 // The message bus every node talks through: LCM channels mapped onto LCM
-// instances. Embedded mode: one memq:// instance for everything. Distributed
+// instances. Embedded mode: every node in one process, either over Shoal's
+// direct in-process queue (the default) or over one LCM memq:// instance
+// (`memq`); both carry the same LCM-encoded bytes in the same order, so the
+// results are bit-identical (docs/ARCHITECTURE.md says why the default is
+// not memq: its notify pipe costs two system calls per message). Distributed
 // mode: one udpm multicast group, several ports, so that fan-out stays O(1)
 // per message (DESIGN.md, Scale): each process joins only the ports of the
 // channels it subscribes to, and udpm wakes only processes joined to a port.
@@ -15,7 +19,10 @@
 // A node never sees ports: it publishes and subscribes by channel name.
 #include <lcm/lcm-cpp.hpp>
 
+#include <cstdint>
+#include <deque>
 #include <functional>
+#include <unordered_map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -24,7 +31,8 @@
 namespace shoal::runtime {
 
 struct BusConfig {
-  bool embedded{false};                 // true: one memq:// instance
+  bool embedded{false};                 // true: all nodes in this process
+  bool memq{false};                     // embedded over LCM's memq:// (false: the direct queue)
   std::string group{"239.255.76.67"};   // udpm multicast group (IPv4)
   int base_port{7667};                  // first port; uses base_port .. base_port+1+kHashedPorts
   int ttl{0};                           // 0 = this host only; 1 = the LAN (multi-host)
@@ -53,10 +61,21 @@ class Bus {
 
   template <class Msg>
   void Publish(const std::string& channel, const Msg& msg) {
+    if (direct()) {
+      const int n = msg.getEncodedSize();
+      std::vector<std::uint8_t> bytes(static_cast<std::size_t>(n));
+      if (msg.encode(bytes.data(), 0, n) == n) EnqueueDirect(channel, std::move(bytes));
+      return;
+    }
     NotePublish(channel);
     For(channel).publish(channel, &msg);
   }
   void PublishRaw(const std::string& channel, const void* data, unsigned size) {
+    if (direct()) {
+      const auto* b = static_cast<const std::uint8_t*>(data);
+      EnqueueDirect(channel, std::vector<std::uint8_t>(b, b + size));
+      return;
+    }
     NotePublish(channel);
     For(channel).publish(channel, data, size);
   }
@@ -86,6 +105,26 @@ class Bus {
  private:
   struct Instance;
   Instance& InstanceFor(int offset);
+  bool direct() const { return config_.embedded && !config_.memq; }
+
+  // The direct in-process queue (embedded, not memq): FIFO of encoded
+  // messages, dispatched to every matching subscription as LCM would
+  // (exact names, or regexes anchored at both ends); a message with no
+  // subscriber is dropped at publish, as memq does.
+  struct DirectSub {
+    std::string pattern;
+    bool is_regex{false};
+    RawHandler* handler{nullptr};
+  };
+  struct DirectMsg {
+    std::string channel;
+    std::vector<std::uint8_t> bytes;
+  };
+  void EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes);
+  const std::vector<RawHandler*>& DirectHandlers(const std::string& channel);
+  std::vector<DirectSub> direct_subs_;
+  std::deque<DirectMsg> direct_queue_;
+  std::unordered_map<std::string, std::vector<RawHandler*>> direct_routes_;
   // Embedded mode keeps count of the messages memq has queued (memq queues a
   // message only when some handler matches its channel), so HandleOnce can
   // dispatch without a poll() system call while the count is positive.

@@ -1,0 +1,122 @@
+// End to end: scenarios through the `shoal` CLI, as a user runs them.
+#include <gtest/gtest.h>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <map>
+#include <regex>
+
+#include <shoal/acoustic_delivery_t.hpp>
+#include <shoal/vehicle_state_t.hpp>
+
+#include "../common/process.hpp"
+
+namespace shoal {
+namespace {
+
+using testing::RunCmd;
+using testing::ShoalBin;
+using testing::TempDir;
+
+std::string Scenario(const std::string& name) { return std::string(SHOAL_SOURCE_DIR) + "/scenarios/" + name + ".yaml"; }
+
+// Every vehicle STATE (truth included, so any physics difference shows) and
+// every acoustic delivery, once per (channel, stamp), as raw bytes minus the run id.
+std::map<std::string, std::string> Logged(const std::string& log_path) {
+  std::map<std::string, std::string> out;
+  lcm::LogFile log(log_path, "r");
+  EXPECT_TRUE(log.good()) << log_path;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    const std::string& ch = ev->channel;
+    if (ch.size() > 6 && ch.compare(ch.size() - 6, 6, ".STATE") == 0) {
+      shoal::vehicle_state_t s;
+      if (s.decode(ev->data, 0, ev->datalen) < 0) continue;
+      s.run_id.clear();
+      s.seq = 0;  // retransmissions re-send the same stamp
+      std::string bytes(static_cast<std::size_t>(s.getEncodedSize()), '\0');
+      s.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+      out[ch + "@" + std::to_string(s.utime)] = bytes;
+    } else if (ch.size() > 7 && ch.compare(ch.size() - 7, 7, ".ACOMMS") == 0) {
+      shoal::acoustic_delivery_t d;
+      if (d.decode(ev->data, 0, ev->datalen) < 0) continue;
+      d.run_id.clear();
+      std::string bytes(static_cast<std::size_t>(d.getEncodedSize()), '\0');
+      d.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+      out[ch + "@" + std::to_string(d.utime)] = bytes;
+    }
+  }
+  return out;
+}
+
+TEST(Scenarios, HotBunkingIsBitIdenticalEmbeddedMemqAndDistributed) {
+  if (!testing::IsRoot()) GTEST_SKIP() << "needs the private namespace of scripts/test";
+  TempDir dir;
+  std::map<std::string, std::map<std::string, std::string>> logs;
+  for (const std::string mode : {"--embedded", "--memq", ""}) {
+    const std::string out = dir.path() + "/run" + mode;
+    const auto r = RunCmd(ShoalBin() + " run " + Scenario("hotbunk") + " --quiet --lcm-port 23000 --out " + out + " " + mode);
+    ASSERT_EQ(r.exit_code, 0) << mode << "\n" << r.output;
+    EXPECT_NE(r.output.find("mission timeline:"), std::string::npos);
+    EXPECT_NE(r.output.find("event=ACK_RECEIVED"), std::string::npos) << r.output;
+    logs[mode] = Logged(out + "/log.lcm");
+  }
+  ASSERT_GT(logs["--embedded"].size(), 3u * 4000u);  // 2 STATE + 2 ACOMMS streams x 4000 windows (~)
+  EXPECT_EQ(logs["--embedded"], logs["--memq"]);
+  EXPECT_EQ(logs["--embedded"], logs[""]);
+}
+
+TEST(Scenarios, TheContentionFailureAndItsFixAreDeterministic) {
+  TempDir dir;
+  for (const std::string name : {"hotbunk_contention", "hotbunk_contention_fixed"}) {
+    std::map<std::string, std::string> first;
+    for (int i = 0; i < 2; ++i) {
+      const std::string out = dir.path() + "/" + name + std::to_string(i);
+      const auto r = RunCmd(ShoalBin() + " run " + Scenario(name) + " --quiet --embedded --out " + out);
+      ASSERT_EQ(r.exit_code, 0) << r.output;  // the scenario's own assertions hold
+      const auto log = Logged(out + "/log.lcm");
+      if (i == 0) first = log;
+      else EXPECT_EQ(first, log) << name;
+    }
+  }
+}
+
+TEST(Scenarios, FastRegressionSuitePasses) {
+  if (!testing::IsRoot()) GTEST_SKIP() << "needs the private namespace of scripts/test";
+  TempDir dir;
+  const auto r = RunCmd(ShoalBin() + " regress " + std::string(SHOAL_SOURCE_DIR) + "/scenarios --tag fast --out " +
+                        dir.path() + " --lcm-port 24000");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(" 0 failed"), std::string::npos) << r.output;
+  EXPECT_NE(testing::ReadFile(dir.path() + "/junit.xml").find("<testsuite name=\"shoal-regress\""), std::string::npos);
+}
+
+TEST(Scenarios, AnExternalCControllerDrivesAVehicle) {
+  if (!testing::IsRoot()) GTEST_SKIP() << "needs the private namespace of scripts/test";
+  TempDir dir;
+  testing::WriteFile(dir.path() + "/ext.yaml",
+                     "name: ext\nduration_s: 120\nworld: {seabed_depth_m: 100}\n"
+                     "orchestrator: {hard_timeout_s: 5}\n"
+                     "vehicles:\n  - name: tethys\n    model: " + std::string(SHOAL_SOURCE_DIR) +
+                         "/vehicle/models/tethys.yaml\n"
+                         "    initial: {north_m: 0, east_m: 0, depth_m: 10, yaw_deg: 45}\n"
+                         "    controller: external\n"
+                         "assertions:\n"
+                         "  - {name: cruising at ~1 m/s, kind: speed_mean, vehicle: tethys, value: 1.0, tolerance: 0.15, after_s: 60}\n");
+  // Start the C controller first (it waits for STATEs), then the run.
+  const std::string ctl = std::string(SHOAL_BINARY_DIR) + "/bin/shoal-c-controller --vehicle tethys --lcm-port 25000";
+  const auto r = RunCmd("(" + ctl + " > " + dir.path() + "/ctl.log 2>&1 &) ; " + ShoalBin() + " run " + dir.path() +
+                        "/ext.yaml --quiet --lcm-port 25000 --out " + dir.path() + "/run");
+  EXPECT_EQ(r.exit_code, 0) << r.output << testing::ReadFile(dir.path() + "/ctl.log");
+  EXPECT_NE(r.output.find("PASS  cruising"), std::string::npos) << r.output;
+  const std::string summary = testing::ReadFile(dir.path() + "/run/summary.json");
+  EXPECT_NE(summary.find("\"status\":\"complete\""), std::string::npos);
+  // Heading held at 45 deg: the final position is north-east of the start.
+  const std::regex p(R"re("p_ned_m":\[([-0-9.e+]+),([-0-9.e+]+))re");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, p)) << summary;
+  EXPECT_GT(std::stod(m[1]), 40.0);
+  EXPECT_GT(std::stod(m[2]), 40.0);
+}
+
+}  // namespace
+}  // namespace shoal
