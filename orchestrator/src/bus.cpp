@@ -84,7 +84,8 @@ void Bus::SubscribeRawOnOffset(int offset, const std::string& channel_regex, Raw
   }
   handler_cache_.clear();
   handlers_.push_back(std::make_unique<RawHandler>(std::move(h)));
-  inst.lcm->subscribeFunction(channel_regex, &Trampoline, handlers_.back().get());
+  lcm::Subscription* sub = inst.lcm->subscribeFunction(channel_regex, &Trampoline, handlers_.back().get());
+  if (sub && queue_capacity_ > 0) sub->setQueueCapacity(queue_capacity_);
   inst.fd = inst.lcm->getFileno();  // valid once something is subscribed
 }
 

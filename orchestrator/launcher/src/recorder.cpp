@@ -25,6 +25,8 @@ Recorder::Recorder(runtime::Bus& bus, const std::string& path)
       if (g.decode(rb.data, 0, rb.data_size) >= 0) last_grant_t0_ = g.t0_utime;
     }
   };
+  // A recorder drains in bursts: room for a burst of traffic on each port.
+  bus.SetQueueCapacity(4096);
   if (bus.config().embedded) {
     bus.SubscribeRawOnOffset(0, ".*", write);
   } else {

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 #include <thread>
 
 #include "shoal/launcher/recorder.hpp"
+#include "shoal/launcher/wire_recorder.hpp"
 #include "shoal/launcher/summary.hpp"
 #include "shoal/orchestrator/orchestrator.hpp"
 #include "shoal/orchestrator/report.hpp"
@@ -151,8 +153,17 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
   std::string orch_json;
   std::vector<Child> children;
   runtime::Bus bus(ctx.bus);
-  std::unique_ptr<Recorder> recorder;
-  if (opt.log) recorder = std::make_unique<Recorder>(bus, log_path);
+  std::unique_ptr<Recorder> recorder;           // embedded: on the in-process bus
+  std::unique_ptr<WireRecorder> wire_recorder;  // distributed: every port of the block
+  if (opt.log && opt.embedded) recorder = std::make_unique<Recorder>(bus, log_path);
+  if (opt.log && !opt.embedded) wire_recorder = std::make_unique<WireRecorder>(ctx.bus, log_path);
+  auto drain = [&](int timeout_ms) {
+    if (wire_recorder) {
+      wire_recorder->Drain(timeout_ms);
+    } else if (timeout_ms > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+    }
+  };
   const auto t_start = WallClock::now();
   auto next_progress = t_start + std::chrono::seconds(1);
 
@@ -195,8 +206,15 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
     for (const auto& a : runtime::BusFlagArgs(ctx.bus)) oargv.push_back(a);
     Child orch{"orchestrator"};
     orch.pid = Spawn(oargv, res.out_dir + "/orchestrator.log");
+    // The recorder is off the critical path (grant -> state -> command ->
+    // nav -> done): let the nodes have the cores first. Its sockets buffer
+    // what it has not read yet, and it drains them before the summary.
+    if (::setpriority(PRIO_PROCESS, 0, 10) != 0) std::perror("shoal: setpriority");
     while (!orch.exited) {
-      bus.HandleOnce(5);
+      // Record in bursts: drain what is queued, then sleep 1 ms; the
+      // sockets' buffers hold the traffic meanwhile.
+      drain(0);
+      std::this_thread::sleep_for(std::chrono::microseconds(1000));
       int st = 0;
       if (::waitpid(orch.pid, &st, WNOHANG) == orch.pid) {
         orch.exited = true;
@@ -206,8 +224,8 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
         if (!c.exited && ::waitpid(c.pid, &c.status, WNOHANG) == c.pid) c.exited = true;
       }
       const auto now = WallClock::now();
-      if (now > next_progress && recorder) {
-        Progress(opt.quiet, recorder->last_grant_t0_utime(), scenario.duration_utime,
+      if (now > next_progress && wire_recorder) {
+        Progress(opt.quiet, wire_recorder->last_grant_t0_utime(), scenario.duration_utime,
                  std::chrono::duration<double>(now - t_start).count());
         next_progress = now + std::chrono::seconds(1);
       }
@@ -215,7 +233,7 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
     // Drain the tail of the traffic, then give the nodes a moment to exit on RUN_END.
     const auto grace_end = WallClock::now() + std::chrono::seconds(5);
     while (WallClock::now() < grace_end) {
-      bus.HandleOnce(5);
+      drain(5);
       bool all = true;
       for (auto& c : children) {
         if (!c.exited && ::waitpid(c.pid, &c.status, WNOHANG) == c.pid) c.exited = true;
@@ -242,6 +260,11 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt, const st
   if (!opt.quiet) std::fprintf(stderr, "\n");
   if (recorder) recorder->Flush();
   recorder.reset();
+  if (wire_recorder) {
+    drain(20);
+    wire_recorder->Flush();
+  }
+  wire_recorder.reset();
   const double wall_s = std::chrono::duration<double>(WallClock::now() - t_start).count();
 
   SummaryInput si{scenario, opt.embedded ? (ctx.bus.memq ? "embedded-memq" : "embedded") : "distributed", ctx.seed, ctx.run_id, orch_json, log_path, wall_s, {}};

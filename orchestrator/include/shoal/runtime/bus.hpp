@@ -96,6 +96,9 @@ class Bus {
   void SubscribeRaw(const std::string& channel, RawHandler h);
   void SubscribeRawOnOffset(int offset, const std::string& channel_regex, RawHandler h);
 
+  // LCM's per-subscription queue (default 30 messages) for subscriptions made after this call.
+  void SetQueueCapacity(int messages) { queue_capacity_ = messages; }
+
   // Waits up to timeout_ms for traffic on any instance and dispatches what is
   // ready. Returns the number of instances that had traffic (0 on timeout).
   int HandleOnce(int timeout_ms);
@@ -135,6 +138,7 @@ class Bus {
   std::vector<std::string> regex_subs_;
   std::vector<std::pair<std::string, bool>> handler_cache_;
   long queued_{0};
+  int queue_capacity_{0};  // 0 = LCM's default
 
   BusConfig config_;
   std::vector<std::unique_ptr<Instance>> instances_;  // indexed by offset (embedded: one)

@@ -1,0 +1,56 @@
+#pragma once
+// Records a distributed run: joins the multicast group on every port of the
+// run's block with plain UDP sockets and reads LCM's udpm wire format (the
+// "LC02" short and "LC03" fragmented datagrams) in ONE thread, writing each
+// message to an LCM log (lcm::LogFile, the format lcm-logplayer reads).
+//
+// Why not lcm::LCM instances: one udpm instance per port means one LCM
+// receive thread per port (129 threads) and two context switches per message
+// in the recorder, which on two cores measurably slowed the nodes' critical
+// path (hot-bunking RTF 330 recorded vs 500 unrecorded).
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shoal/runtime/bus.hpp"
+
+namespace shoal::launcher {
+
+class WireRecorder {
+ public:
+  WireRecorder(const runtime::BusConfig& bus, const std::string& log_path);
+  ~WireRecorder();
+  WireRecorder(const WireRecorder&) = delete;
+  WireRecorder& operator=(const WireRecorder&) = delete;
+
+  // Reads everything that arrives within timeout_ms (0 = what is queued now).
+  // Returns the number of messages written.
+  int Drain(int timeout_ms);
+  void Flush();
+
+  long events() const { return events_; }
+  long malformed() const { return malformed_; }
+  std::int64_t last_grant_t0_utime() const { return last_grant_t0_; }
+
+ private:
+  void Datagram(const std::uint8_t* p, std::size_t n, std::uint64_t sender);
+  void Write(const std::string& channel, const std::uint8_t* data, std::size_t size);
+
+  struct Partial {
+    std::string channel;
+    std::vector<std::uint8_t> data;
+    std::uint32_t fragments_left{0};
+  };
+  std::vector<int> fds_;
+  std::unique_ptr<lcm::LogFile> log_;
+  std::map<std::pair<std::uint64_t, std::uint32_t>, Partial> partial_;  // (sender, seqno)
+  std::vector<std::uint8_t> buf_;
+  long events_{0}, malformed_{0};
+  std::int64_t last_grant_t0_{0};
+};
+
+}  // namespace shoal::launcher
