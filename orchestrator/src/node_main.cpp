@@ -1,6 +1,9 @@
 #include "shoal/runtime/node_main.hpp"
 
+#include <iostream>
 #include <sstream>
+
+#include "shoal/runtime/config.hpp"
 #include <stdexcept>
 
 namespace shoal::runtime {
@@ -96,6 +99,31 @@ std::vector<std::string> SplitList(const std::string& csv) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+int RunNodeMain(const char* program, const char* usage, int argc, char** argv, std::vector<std::string> known,
+                const std::function<int(const Args&)>& body,
+                const std::function<bool(const std::exception&)>& is_bad_input) {
+  try {
+    const Args a(argc, argv);
+    if (a.Flag("help")) {
+      std::cout << usage << kBusFlagsHelp;
+      return 0;
+    }
+    known.insert(known.end(), {"lcm-group", "lcm-port", "lcm-ttl"});
+    const auto unknown = a.Unknown(known);
+    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
+    return body(a);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << program << ": " << e.what() << "\n" << usage;
+    return 2;
+  } catch (const ConfigError& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return is_bad_input && is_bad_input(e) ? 2 : 3;
+  }
 }
 
 bool RunLoop(Bus& bus, const std::function<void(WallClock::time_point)>& poll,

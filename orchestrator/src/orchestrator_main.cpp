@@ -24,46 +24,37 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace shoal;
-  try {
-    runtime::Args a(argc, argv);
-    if (a.Flag("help")) {
-      std::cout << kUsage << runtime::kBusFlagsHelp;
-      return 0;
-    }
-    const auto unknown = a.Unknown({"run-id", "participants", "duration-s", "max-window-s", "rtf", "hard-timeout-s",
-                                    "resend-ms", "join-timeout-s", "report", "lcm-group", "lcm-port", "lcm-ttl"});
-    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
-    orchestrator::OrchestratorParams p;
-    p.run_id = a.Get("run-id");
-    p.participants = runtime::SplitList(a.Get("participants"));
-    if (p.run_id.empty() || p.participants.empty() || !a.Has("duration-s")) {
-      throw std::invalid_argument("--run-id, --participants and --duration-s are required");
-    }
-    p.duration_utime = static_cast<std::int64_t>(a.GetDouble("duration-s", 0) * 1e6);
-    p.max_window_utime = static_cast<std::int64_t>(a.GetDouble("max-window-s", 0.2) * 1e6);
-    const std::string rtf = a.Get("rtf", "max");
-    p.rtf = rtf == "max" ? 0.0 : a.GetDouble("rtf", 0.0);
-    p.hard_timeout = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("hard-timeout-s", 3.0) * 1e6));
-    p.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", 20.0) * 1e3));
-    p.join_timeout = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("join-timeout-s", 10.0) * 1e6));
-    runtime::Bus bus(runtime::BusConfigFromArgs(a));
-    orchestrator::Orchestrator orch(bus, p);
-    runtime::RunLoop(
-        bus, [&](auto now) { orch.Poll(now); }, [&] { return orch.finished(); }, std::chrono::hours(24));
-    if (a.Has("report")) {
-      std::ofstream out(a.Get("report"));
-      out << orchestrator::OrchestratorJson(orch) << "\n";
-    }
-    if (orch.status() == orchestrator::RunStatus::kAborted) {
-      std::cerr << "shoal-orchestrator: run aborted: " << orch.abort_reason() << "\n";
-      return 4;
-    }
-    return 0;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "shoal-orchestrator: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "shoal-orchestrator: " << e.what() << "\n";
-    return 3;
-  }
+  return runtime::RunNodeMain(
+      "shoal-orchestrator", kUsage, argc, argv,
+      {"run-id", "participants", "duration-s", "max-window-s", "rtf", "hard-timeout-s", "resend-ms", "join-timeout-s",
+       "report"},
+      [&](const runtime::Args& a) -> int {
+        orchestrator::OrchestratorParams p;
+        p.run_id = a.Get("run-id");
+        p.participants = runtime::SplitList(a.Get("participants"));
+        if (p.run_id.empty() || p.participants.empty() || !a.Has("duration-s")) {
+          throw std::invalid_argument("--run-id, --participants and --duration-s are required");
+        }
+        p.duration_utime = static_cast<std::int64_t>(a.GetDouble("duration-s", 0) * 1e6);
+        p.max_window_utime = static_cast<std::int64_t>(a.GetDouble("max-window-s", 0.2) * 1e6);
+        const std::string rtf = a.Get("rtf", "max");
+        p.rtf = rtf == "max" ? 0.0 : a.GetDouble("rtf", 0.0);
+        p.hard_timeout = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("hard-timeout-s", 3.0) * 1e6));
+        p.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", 20.0) * 1e3));
+        p.join_timeout =
+            std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("join-timeout-s", 10.0) * 1e6));
+        runtime::Bus bus(runtime::BusConfigFromArgs(a));
+        orchestrator::Orchestrator orch(bus, p);
+        runtime::RunLoop(
+            bus, [&](auto now) { orch.Poll(now); }, [&] { return orch.finished(); }, std::chrono::hours(24));
+        if (a.Has("report")) {
+          std::ofstream out(a.Get("report"));
+          out << orchestrator::OrchestratorJson(orch) << "\n";
+        }
+        if (orch.status() == orchestrator::RunStatus::kAborted) {
+          std::cerr << "shoal-orchestrator: run aborted: " << orch.abort_reason() << "\n";
+          return 4;
+        }
+        return 0;
+      });
 }

@@ -15,40 +15,31 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace shoal;
-  try {
-    runtime::Args a(argc, argv);
-    if (a.Flag("help")) {
-      std::cout << kUsage << runtime::kBusFlagsHelp;
-      return 0;
-    }
-    const auto unknown = a.Unknown({"run-id", "name", "peers", "seed", "work-us", "stop-after-window",
-                                    "resend-ms", "sync-only", "lcm-group", "lcm-port", "lcm-ttl"});
-    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
-    if (a.Get("run-id").empty() || a.Get("name").empty()) throw std::invalid_argument("--run-id and --name are required");
-    runtime::Bus bus(runtime::BusConfigFromArgs(a));
-    runtime::ProtocolTiming timing;
-    timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", 20.0) * 1e3));
-    runtime::TestNode node(bus, a.Get("name"), a.Get("run-id"), runtime::SplitList(a.Get("peers")),
-                           static_cast<std::uint64_t>(a.GetInt("seed", 1)), a.GetInt("work-us", 0), timing,
-                           !a.Flag("sync-only"));
-    const long long stop_after = a.GetInt("stop-after-window", -1);
-    const bool ok = runtime::RunLoop(
-        bus,
-        [&](auto now) {
-          node.Poll(now);
-          if (stop_after >= 0 && node.participant().stats().windows > stop_after) std::_Exit(9);
-        },
-        [&] { return node.participant().ended(); }, std::chrono::seconds(30));
-    if (!ok) {
-      std::cerr << "shoal-testnode " << a.Get("name") << ": no traffic for 30 s; the orchestrator is gone\n";
-      return 4;
-    }
-    return 0;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "shoal-testnode: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "shoal-testnode: " << e.what() << "\n";
-    return 3;
-  }
+  return runtime::RunNodeMain(
+      "shoal-testnode", kUsage, argc, argv,
+      {"run-id", "name", "peers", "seed", "work-us", "stop-after-window", "resend-ms", "sync-only"},
+      [&](const runtime::Args& a) -> int {
+        if (a.Get("run-id").empty() || a.Get("name").empty())
+          throw std::invalid_argument("--run-id and --name are required");
+        runtime::Bus bus(runtime::BusConfigFromArgs(a));
+        runtime::ProtocolTiming timing;
+        timing.resend_after =
+            std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", 20.0) * 1e3));
+        runtime::TestNode node(bus, a.Get("name"), a.Get("run-id"), runtime::SplitList(a.Get("peers")),
+                               static_cast<std::uint64_t>(a.GetInt("seed", 1)), a.GetInt("work-us", 0), timing,
+                               !a.Flag("sync-only"));
+        const long long stop_after = a.GetInt("stop-after-window", -1);
+        const bool ok = runtime::RunLoop(
+            bus,
+            [&](auto now) {
+              node.Poll(now);
+              if (stop_after >= 0 && node.participant().stats().windows > stop_after) std::_Exit(9);
+            },
+            [&] { return node.participant().ended(); }, std::chrono::seconds(30));
+        if (!ok) {
+          std::cerr << "shoal-testnode " << a.Get("name") << ": no traffic for 30 s; the orchestrator is gone\n";
+          return 4;
+        }
+        return 0;
+      });
 }

@@ -16,46 +16,33 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace shoal;
-  try {
-    runtime::Args a(argc, argv);
-    if (a.Flag("help")) {
-      std::cout << kUsage << runtime::kBusFlagsHelp;
-      return 0;
-    }
-    const auto unknown = a.Unknown({"scenario", "run-id", "seed", "resend-ms", "lcm-group", "lcm-port", "lcm-ttl"});
-    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
-    if (!a.positional().empty()) throw std::invalid_argument("unexpected argument '" + a.positional().front() + "'");
-    if (a.Get("scenario").empty() || a.Get("run-id").empty()) {
-      throw std::invalid_argument("--scenario and --run-id are required");
-    }
-    const auto scenario = runtime::LoadScenario(a.Get("scenario"));
-    const long long seed = a.GetInt("seed", static_cast<long long>(scenario.seed));
-    if (seed < 0) throw std::invalid_argument("--seed must be >= 0");
-    const double resend_ms = a.GetDouble("resend-ms", scenario.resend_ms);
-    if (!(resend_ms > 0.0)) throw std::invalid_argument("--resend-ms must be > 0");
-    runtime::ProtocolTiming timing;
-    timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(resend_ms * 1e3));
-    runtime::Bus bus(runtime::BusConfigFromArgs(a));
-    acoustics::AcousticsNode node(bus, scenario, a.Get("run-id"), static_cast<std::uint64_t>(seed), timing);
-    const bool ok = runtime::RunLoop(
-        bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
-    if (!node.failure().empty()) {
-      std::cerr << "shoal-acoustics: " << node.failure() << "\n";
-      return 3;
-    }
-    if (!ok) {
-      std::cerr << "shoal-acoustics: no traffic for 30 s; the orchestrator is gone\n";
-      return 4;
-    }
-    return 0;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "shoal-acoustics: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const runtime::ConfigError& e) {
-    std::cerr << "shoal-acoustics: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "shoal-acoustics: " << e.what() << "\n";
-    return 3;
-  }
+  return runtime::RunNodeMain(
+      "shoal-acoustics", kUsage, argc, argv, {"scenario", "run-id", "seed", "resend-ms"},
+      [&](const runtime::Args& a) -> int {
+        if (!a.positional().empty())
+          throw std::invalid_argument("unexpected argument '" + a.positional().front() + "'");
+        if (a.Get("scenario").empty() || a.Get("run-id").empty()) {
+          throw std::invalid_argument("--scenario and --run-id are required");
+        }
+        const auto scenario = runtime::LoadScenario(a.Get("scenario"));
+        const long long seed = a.GetInt("seed", static_cast<long long>(scenario.seed));
+        if (seed < 0) throw std::invalid_argument("--seed must be >= 0");
+        const double resend_ms = a.GetDouble("resend-ms", scenario.resend_ms);
+        if (!(resend_ms > 0.0)) throw std::invalid_argument("--resend-ms must be > 0");
+        runtime::ProtocolTiming timing;
+        timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(resend_ms * 1e3));
+        runtime::Bus bus(runtime::BusConfigFromArgs(a));
+        acoustics::AcousticsNode node(bus, scenario, a.Get("run-id"), static_cast<std::uint64_t>(seed), timing);
+        const bool ok = runtime::RunLoop(
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
+        if (!node.failure().empty()) {
+          std::cerr << "shoal-acoustics: " << node.failure() << "\n";
+          return 3;
+        }
+        if (!ok) {
+          std::cerr << "shoal-acoustics: no traffic for 30 s; the orchestrator is gone\n";
+          return 4;
+        }
+        return 0;
+      });
 }

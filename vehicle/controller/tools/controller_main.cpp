@@ -18,55 +18,41 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace shoal;
-  try {
-    runtime::Args a(argc, argv);
-    if (a.Flag("help")) {
-      std::cout << kUsage << runtime::kBusFlagsHelp;
-      return 0;
-    }
-    const auto unknown = a.Unknown({"scenario", "vehicle", "run-id", "quiet", "orphan-s", "lcm-group", "lcm-port", "lcm-ttl"});
-    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
-    if (a.Get("scenario").empty() || a.Get("vehicle").empty()) {
-      throw std::invalid_argument("--scenario and --vehicle are required");
-    }
-    const std::string vehicle = a.Get("vehicle");
-    const runtime::Scenario scenario = runtime::LoadScenario(a.Get("scenario"));
-    controller::ControllerSetup setup = controller::LoadControllerSetup(scenario, vehicle);
-    if (setup.config.mission == controller::MissionKind::kExternal) {
-      std::cerr << "shoal-controller: vehicle '" << vehicle
-                << "' has controller 'external' (no built-in controller to run)\n";
-      return 2;
-    }
-    const double orphan_s = a.GetDouble("orphan-s", 60.0);
-    runtime::Bus bus(runtime::BusConfigFromArgs(a));
-    controller::ControllerNode node(bus, vehicle, setup.config, setup.origin, a.Get("run-id"));
-    if (!a.Flag("quiet")) {
-      node.OnEvent([](std::int64_t utime, const std::string& v, const std::string& e) {
-        std::printf("t=%.3f %s %s\n", static_cast<double>(utime) * 1e-6, v.c_str(), e.c_str());
-        std::fflush(stdout);
+  return runtime::RunNodeMain(
+      "shoal-controller", kUsage, argc, argv, {"scenario", "vehicle", "run-id", "quiet", "orphan-s"},
+      [&](const runtime::Args& a) -> int {
+        if (a.Get("scenario").empty() || a.Get("vehicle").empty()) {
+          throw std::invalid_argument("--scenario and --vehicle are required");
+        }
+        const std::string vehicle = a.Get("vehicle");
+        const runtime::Scenario scenario = runtime::LoadScenario(a.Get("scenario"));
+        controller::ControllerSetup setup = controller::LoadControllerSetup(scenario, vehicle);
+        if (setup.config.mission == controller::MissionKind::kExternal) {
+          std::cerr << "shoal-controller: vehicle '" << vehicle
+                    << "' has controller 'external' (no built-in controller to run)\n";
+          return 2;
+        }
+        const double orphan_s = a.GetDouble("orphan-s", 60.0);
+        runtime::Bus bus(runtime::BusConfigFromArgs(a));
+        controller::ControllerNode node(bus, vehicle, setup.config, setup.origin, a.Get("run-id"));
+        if (!a.Flag("quiet")) {
+          node.OnEvent([](std::int64_t utime, const std::string& v, const std::string& e) {
+            std::printf("t=%.3f %s %s\n", static_cast<double>(utime) * 1e-6, v.c_str(), e.c_str());
+            std::fflush(stdout);
+          });
+        }
+        std::cerr << "shoal-controller " << vehicle << ": mission " << controller::MissionName(setup.config.mission)
+                  << ", listening on " << controller::StateChannel(vehicle) << "\n";
+        const bool ok = runtime::RunLoop(
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); },
+            std::chrono::milliseconds(static_cast<long long>(orphan_s * 1e3)));
+        if (!ok) {
+          std::cerr << "shoal-controller " << vehicle << ": no traffic for " << orphan_s << " s; giving up\n";
+          return 4;
+        }
+        std::cerr << "shoal-controller " << vehicle << ": run " << node.run_id() << " ended ("
+                  << (node.aborted() ? "aborted: " : "") << node.end_reason() << "); " << node.commands_sent()
+                  << " commands, " << node.repeats_answered() << " repeats answered from the cache\n";
+        return 0;
       });
-    }
-    std::cerr << "shoal-controller " << vehicle << ": mission " << controller::MissionName(setup.config.mission)
-              << ", listening on " << controller::StateChannel(vehicle) << "\n";
-    const bool ok = runtime::RunLoop(
-        bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); },
-        std::chrono::milliseconds(static_cast<long long>(orphan_s * 1e3)));
-    if (!ok) {
-      std::cerr << "shoal-controller " << vehicle << ": no traffic for " << orphan_s << " s; giving up\n";
-      return 4;
-    }
-    std::cerr << "shoal-controller " << vehicle << ": run " << node.run_id() << " ended ("
-              << (node.aborted() ? "aborted: " : "") << node.end_reason() << "); " << node.commands_sent()
-              << " commands, " << node.repeats_answered() << " repeats answered from the cache\n";
-    return 0;
-  } catch (const runtime::ConfigError& e) {
-    std::cerr << "shoal-controller: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "shoal-controller: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "shoal-controller: " << e.what() << "\n";
-    return 3;
-  }
 }

@@ -15,50 +15,36 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace shoal;
-  try {
-    runtime::Args a(argc, argv);
-    if (a.Flag("help")) {
-      std::cout << kUsage << runtime::kBusFlagsHelp;
-      return 0;
-    }
-    const auto unknown = a.Unknown({"scenario", "name", "run-id", "seed", "resend-ms", "lcm-group", "lcm-port", "lcm-ttl"});
-    if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
-    if (a.Get("scenario").empty() || a.Get("name").empty() || a.Get("run-id").empty()) {
-      throw std::invalid_argument("--scenario, --name and --run-id are required");
-    }
-    const auto scenario = runtime::LoadScenario(a.Get("scenario"));
-    const auto specs = vehicle::ParseVehicles(scenario);
-    const vehicle::VehicleSpec* spec = nullptr;
-    for (const auto& s : specs) {
-      if (s.name == a.Get("name")) spec = &s;
-    }
-    if (!spec) throw std::invalid_argument("vehicle '" + a.Get("name") + "' is not in " + scenario.file);
-    runtime::Bus bus(runtime::BusConfigFromArgs(a));
-    vehicle::VehicleNodeOptions o;
-    o.run_id = a.Get("run-id");
-    o.seed = static_cast<std::uint64_t>(a.GetInt("seed", static_cast<long long>(scenario.seed)));
-    o.timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", scenario.resend_ms) * 1e3));
-    o.acoustics = vehicle::ScenarioHasAcoustics(scenario);
-    o.kill_exits_process = true;
-    vehicle::VehicleNode node(bus, scenario, *spec, o, vehicle::MakeWaterField(bus, scenario, *spec, o.run_id, o.timing));
-    const bool ok = runtime::RunLoop(
-        bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
-    if (!ok) {
-      std::cerr << "shoal-vehicle " << spec->name << ": no traffic for 30 s; the orchestrator is gone\n";
-      return 4;
-    }
-    return 0;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "shoal-vehicle: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const runtime::ConfigError& e) {
-    std::cerr << "shoal-vehicle: " << e.what() << "\n";
-    return 2;
-  } catch (const vehicle::ModelError& e) {
-    std::cerr << "shoal-vehicle: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "shoal-vehicle: " << e.what() << "\n";
-    return 3;
-  }
+  return runtime::RunNodeMain(
+      "shoal-vehicle", kUsage, argc, argv, {"scenario", "name", "run-id", "seed", "resend-ms"},
+      [&](const runtime::Args& a) -> int {
+        if (a.Get("scenario").empty() || a.Get("name").empty() || a.Get("run-id").empty()) {
+          throw std::invalid_argument("--scenario, --name and --run-id are required");
+        }
+        const auto scenario = runtime::LoadScenario(a.Get("scenario"));
+        const auto specs = vehicle::ParseVehicles(scenario);
+        const vehicle::VehicleSpec* spec = nullptr;
+        for (const auto& s : specs) {
+          if (s.name == a.Get("name")) spec = &s;
+        }
+        if (!spec) throw std::invalid_argument("vehicle '" + a.Get("name") + "' is not in " + scenario.file);
+        runtime::Bus bus(runtime::BusConfigFromArgs(a));
+        vehicle::VehicleNodeOptions o;
+        o.run_id = a.Get("run-id");
+        o.seed = static_cast<std::uint64_t>(a.GetInt("seed", static_cast<long long>(scenario.seed)));
+        o.timing.resend_after =
+            std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", scenario.resend_ms) * 1e3));
+        o.acoustics = vehicle::ScenarioHasAcoustics(scenario);
+        o.kill_exits_process = true;
+        vehicle::VehicleNode node(bus, scenario, *spec, o,
+                                  vehicle::MakeWaterField(bus, scenario, *spec, o.run_id, o.timing));
+        const bool ok = runtime::RunLoop(
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
+        if (!ok) {
+          std::cerr << "shoal-vehicle " << spec->name << ": no traffic for 30 s; the orchestrator is gone\n";
+          return 4;
+        }
+        return 0;
+      },
+      [](const std::exception& e) { return dynamic_cast<const vehicle::ModelError*>(&e) != nullptr; });
 }

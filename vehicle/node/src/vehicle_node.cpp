@@ -7,6 +7,7 @@
 #include <shoal/tile_request_t.hpp>
 #include <shoal/tile_t.hpp>
 
+#include "shoal/tiles/tile_wire.hpp"
 #include "shoal/vehicle/model_loader.hpp"
 #include "shoal/world/random.hpp"
 #include "shoal/world/tile_source.hpp"
@@ -22,26 +23,12 @@ constexpr double kSeabedRadius_m = 80.0 * 0.5 + 10.0;
 // Tiles are read (or fetched from the server) this far ahead along the
 // velocity, so that a substep finds them resident and never waits on a load.
 constexpr double kPrefetchHorizon_s = 120.0;
-// Tiles over LCM (the server side is environment/tiles, tile_wire.hpp).
-constexpr char kTileRequestChannel[] = "TILES.REQUEST";
+// Tiles over LCM: the wire mapping is shared with the server (environment/tiles).
+constexpr const char* kTileRequestChannel = tiles::kRequestChannel;
 
-bool TilesFromServer(const runtime::Scenario& s, bool option) {
-  if (option) return true;
-  // Proposed scenario key world.tiles_from_server (read from the raw tree).
-  const auto w = s.root.OptionalChild("world");
-  return w && w->Has("tiles_from_server") && w->Bool("tiles_from_server");
-}
+bool TilesFromServer(const runtime::Scenario& s, bool option) { return option || s.world.tiles_from_server; }
 
-world::TileChunk ChunkFromWire(const shoal::tile_t& m) {
-  world::TileChunk c;
-  c.id = {m.level, m.tile_i, m.tile_j};
-  c.total_bytes = m.total_bytes;
-  c.chunk_index = m.chunk_index;
-  c.chunk_count = m.chunk_count;
-  c.offset_bytes = m.offset_bytes;
-  c.data.assign(m.data.begin(), m.data.end());
-  return c;
-}
+world::TileChunk ChunkFromWire(const shoal::tile_t& m) { return tiles::FromWire(m); }
 
 InitialState Initial(const VehicleSpec& s) {
   InitialState i;

@@ -39,6 +39,16 @@ inline const char* kBusFlagsHelp =
 
 std::vector<std::string> SplitList(const std::string& csv);
 
+// A node process's main() with Shoal's conventions: --help prints the usage
+// and the bus flags (exit 0); a flag not in `known` (the bus flags are
+// always known) or a std::invalid_argument prints the reason and the usage
+// (exit 2); a ConfigError, or an exception `is_bad_input` accepts, is bad
+// input (exit 2); any other exception is a runtime failure (exit 3). The
+// body returns the exit code otherwise (0 run ended, 4 orchestrator gone).
+int RunNodeMain(const char* program, const char* usage, int argc, char** argv, std::vector<std::string> known,
+                const std::function<int(const Args&)>& body,
+                const std::function<bool(const std::exception&)>& is_bad_input = {});
+
 // Runs the event loop until done() is true; poll(now) runs after every
 // dispatch and at least every idle_ms. Returns false if `orphan_after`
 // passes with no traffic at all (the orchestrator is gone).
