@@ -3,7 +3,8 @@
 // Portuguese Ledge layout, 4 MB each), 20 ms substeps, Ensure() before every
 // substep as the vehicle node does, for ~5.5 km (7 tile changes). Figures:
 // median and worst substep (Ensure + Step), worst on a substep where the
-// resident tile set changed, and their ratio (target: <= 2).
+// resident tile set changed, and their ratio (target: <= 2); the once-per-
+// window Prefetch (outside the substeps, as in the node) is timed apart.
 //   Arg 0: no prefetch, tiles read inside Ensure (what a late tile costs).
 //   Arg 1: Prefetch every 200 ms window on the loader thread (the node's setting).
 // (Links the vehicle library: a figure of the whole step, not a world/ dependency.)
@@ -67,7 +68,7 @@ void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
   const bool prefetch = state.range(0) == 1;
   const std::string dir = WriteTileRow(8);
   const vehicle::VehicleParams params = vehicle::LoadVehicleModel(SHOAL_SOURCE_DIR "/vehicle/models/tethys.yaml");
-  double median_us = 0, worst_us = 0, worst_change_us = 0;
+  double median_us = 0, worst_us = 0, worst_change_us = 0, worst_prefetch_us = 0;
   std::size_t changes = 0, steps = 0;
   for (auto _ : state) {
     auto src = std::make_shared<FileTileSource>(dir);
@@ -91,12 +92,17 @@ void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
     seabed.Ensure(init.p_ned_m.x(), init.p_ned_m.y(), 50.0);
     for (int k = 0; k < n_steps; ++k) {
       const auto t = sim.truth();
-      const auto before = seabed.cache().stats();
-      const auto t0 = std::chrono::steady_clock::now();
+      // The node prefetches once per window, at the window start, outside
+      // any physics substep: timed on its own.
       if (prefetch && k % 10 == 0) {
         const Eigen::Vector3d v = t.r_ned_from_body * t.v_body_mps;
+        const auto p0 = std::chrono::steady_clock::now();
         seabed.Prefetch(t.p_ned_m.x(), t.p_ned_m.y(), v.x(), v.y(), 120.0, 300.0);
+        worst_prefetch_us = std::max(
+            worst_prefetch_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - p0).count());
       }
+      const auto before = seabed.cache().stats();
+      const auto t0 = std::chrono::steady_clock::now();
       seabed.Ensure(t.p_ned_m.x(), t.p_ned_m.y(), 50.0);
       sim.Step(cmd, vehicle::WaterSample{}, dt);
       const auto t1 = std::chrono::steady_clock::now();
@@ -126,6 +132,7 @@ void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
   state.counters["worst_step_us"] = worst_us;
   state.counters["worst_change_step_us"] = worst_change_us;
   state.counters["worst_change_over_median"] = worst_change_us / median_us;
+  state.counters["worst_prefetch_us"] = worst_prefetch_us;
 }
 BENCHMARK(BM_VehicleStepsDuringTileChanges)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
 

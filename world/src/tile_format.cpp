@@ -11,11 +11,84 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <mutex>
+#include <vector>
 
 namespace shoal::world {
 
+namespace {
+
+// Recycled tile buffers. A vehicle run keeps loading tiles ahead and
+// releasing them behind; unmapping (munmap, or free() of a large block)
+// makes the kernel shoot down TLB entries on every core the process runs on,
+// stalling the physics thread for tens of microseconds at each tile change.
+// Buffers released here are reused for the next tile read instead: their
+// pages stay mapped, so a tile change costs no unmapping and no page faults.
+// At most kPoolBuffers are kept (the rest are freed as usual).
+constexpr std::size_t kPoolBuffers = 8;
+std::mutex g_pool_mu;
+std::vector<std::vector<unsigned char>> g_pool;
+
+std::vector<unsigned char> TakeBuffer(std::size_t size) {
+  std::lock_guard<std::mutex> lk(g_pool_mu);
+  for (auto it = g_pool.begin(); it != g_pool.end(); ++it) {
+    if (it->capacity() >= size) {
+      std::vector<unsigned char> b = std::move(*it);
+      g_pool.erase(it);
+      b.resize(size);
+      return b;
+    }
+  }
+  return std::vector<unsigned char>(size);
+}
+
+void GiveBuffer(std::vector<unsigned char>&& b) {
+  if (b.capacity() < (1u << 16)) return;
+  std::lock_guard<std::mutex> lk(g_pool_mu);
+  if (g_pool.size() < kPoolBuffers) g_pool.push_back(std::move(b));
+}
+
+}  // namespace
+
 Tile::~Tile() {
   if (mapped_ && base_) munmap(const_cast<unsigned char*>(base_), size_);
+  if (pooled_) GiveBuffer(std::move(owned_));
+}
+
+std::unique_ptr<Tile> Tile::Read(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw TileFormatError(path + ": cannot open tile: " + std::strerror(errno));
+  struct stat st {};
+  if (fstat(fd, &st) != 0) {
+    ::close(fd);
+    throw TileFormatError(path + ": cannot stat tile");
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  if (size < sizeof(TileHeader)) {
+    ::close(fd);
+    throw TileFormatError(path + ": " + std::to_string(size) + " bytes, shorter than a tile header");
+  }
+  std::vector<unsigned char> buf = TakeBuffer(size);
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::pread(fd, buf.data() + done, size - done, static_cast<off_t>(done));
+    if (n <= 0) {
+      ::close(fd);
+      GiveBuffer(std::move(buf));
+      throw TileFormatError(path + ": read failed after " + std::to_string(done) + " of " + std::to_string(size) +
+                            " bytes");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  std::unique_ptr<Tile> t(new Tile());
+  t->name_ = path;
+  t->owned_ = std::move(buf);
+  t->pooled_ = true;
+  t->size_ = size;
+  t->base_ = t->owned_.data();
+  t->Validate();
+  return t;
 }
 
 std::unique_ptr<Tile> Tile::Map(const std::string& path) {

@@ -64,6 +64,9 @@ class Tile {
  public:
   // Maps and validates a tile file.
   static std::unique_ptr<Tile> Map(const std::string& path);
+  // Reads and validates a tile file into a recycled buffer (no mapping to
+  // undo when the tile is released: what a moving vehicle's cache uses).
+  static std::unique_ptr<Tile> Read(const std::string& path);
   // Validates tile bytes received from elsewhere (e.g. over LCM later).
   static std::unique_ptr<Tile> FromBytes(std::vector<unsigned char> bytes, const std::string& name);
   ~Tile();
@@ -87,6 +90,7 @@ class Tile {
   const unsigned char* base_{nullptr};
   std::size_t size_{0};
   bool mapped_{false};
+  bool pooled_{false};  // owned_ goes back to the buffer pool
   std::vector<unsigned char> owned_;
   const TileHeader* header_{nullptr};
   const float* nodes_{nullptr};

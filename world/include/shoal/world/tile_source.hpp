@@ -24,7 +24,7 @@ class FileTileSource final : public TileSource {
   const std::string& dir() const { return dir_; }
   TileIndex ReadIndex() const { return ReadTileIndex(dir_ + "/index.yaml"); }
   std::unique_ptr<Tile> Load(const TileLevel&, const TileInfo& info) const override {
-    return Tile::Map(dir_ + "/" + info.file);
+    return Tile::Read(dir_ + "/" + info.file);
   }
 
  private:
