@@ -1,4 +1,4 @@
-// The time protocol over memq:// (no network): ordering, next-event
+// The time protocol in one process (the embedded bus; no network): ordering, next-event
 // scheduling, a late DONE holding the run, duplicates and reordering.
 #include <gtest/gtest.h>
 
@@ -61,6 +61,23 @@ TEST(Protocol, WindowsAdvanceInOrderAndCoverTheRun) {
     EXPECT_EQ(seen[i].t1_utime, seen[i].t0_utime + 200'000);  // windows tile the run: no gap, no overlap
   }
   EXPECT_TRUE(seen.back().final);
+}
+
+TEST(Protocol, PacingHoldsGrantsToTheWallClock) {
+  // --rtf 10: 2 s of sim time may not take less than 0.2 s of wall time (the
+  // last window is granted at t0 = 1.8 s, so at least 0.18 s must pass).
+  runtime::Bus bus(Memq());
+  auto params = Params({"p"}, 2'000'000);
+  params.rtf = 10.0;
+  orchestrator::Orchestrator o(bus, params);
+  runtime::Participant p(bus, "p", "test", "test-run");
+  p.OnWindow([&](const runtime::Window&) { p.Finish(-1, 0); });
+  const auto t0 = WallClock::now();
+  Drive(bus, o, [&](auto now) { p.Poll(now); });
+  const double wall_s = std::chrono::duration<double>(WallClock::now() - t0).count();
+  EXPECT_EQ(o.status(), orchestrator::RunStatus::kComplete);
+  EXPECT_GE(wall_s, 0.18);
+  EXPECT_LT(wall_s, 2.0);  // and it does not stall
 }
 
 TEST(Protocol, NextEventSchedulingHonoursTheEarliestNeed) {
