@@ -75,7 +75,11 @@ VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, c
   } else if (!scenario.world.bathymetry.empty()) {
     auto source = std::make_shared<world::FileTileSource>(scenario.Resolve(scenario.world.bathymetry));
     world::TileCacheParams cp;
-    cp.background_loading = true;  // Prefetch reads ahead on the loader thread; results do not depend on it
+    // Prefetch reads the tiles ahead here, at the window start, between
+    // substeps: a loader thread running beside the physics slowed the
+    // substeps around each tile change 5-20x on two cores (world/bench
+    // bench_seabed_steps.cpp, Arg 1 vs Arg 2). Results do not depend on it.
+    cp.background_loading = false;
     tiled_seabed_ = std::make_unique<world::TiledSeabed>(source->ReadIndex(), source, frame_.origin(), cp);
     seabed_ = tiled_seabed_.get();
     EnsureSeabed();
