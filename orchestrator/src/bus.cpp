@@ -180,12 +180,15 @@ bool UdpmSelfTest(const BusConfig& config, int timeout_ms, std::string* why) {
     bool got = false;
     const std::string ch = "SHOAL_PREFLIGHT";
     bus.SubscribeRaw(ch, [&](const lcm::ReceiveBuffer&, const std::string&) { got = true; });
+    // A few pings: one lost datagram (a lossy network) must not look like no route.
     const char ping[4] = {'p', 'i', 'n', 'g'};
-    if (bus.For(ch).publish(ch, ping, sizeof ping) != 0) {
-      if (why) *why = "publishing to " + bus.UrlForOffset(PortOffsetFor(ch)) + " failed";
-      return false;
+    for (int attempt = 0; attempt < 5 && !got; ++attempt) {
+      if (bus.For(ch).publish(ch, ping, sizeof ping) != 0) {
+        if (why) *why = "publishing to " + bus.UrlForOffset(PortOffsetFor(ch)) + " failed";
+        return false;
+      }
+      for (int waited = 0; !got && waited < timeout_ms / 5; waited += 10) bus.HandleOnce(10);
     }
-    for (int waited = 0; !got && waited < timeout_ms; waited += 10) bus.HandleOnce(10);
     if (!got && why) *why = "a message sent to " + bus.UrlForOffset(PortOffsetFor(ch)) + " never came back";
     return got;
   } catch (const std::exception& e) {

@@ -39,6 +39,7 @@ std::map<std::string, std::int64_t> LoggedStates(const std::string& log_path) {
   std::map<std::string, std::int64_t> out;
   lcm::LogFile log(log_path, "r");
   EXPECT_TRUE(log.good()) << log_path;
+  if (!log.good()) return out;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
     if (ev->channel.rfind("TEST.", 0) == 0 && ev->channel.find(".RESEND") == std::string::npos) {
       shoal::test_value_t v;

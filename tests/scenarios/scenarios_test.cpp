@@ -26,6 +26,7 @@ std::map<std::string, std::string> Logged(const std::string& log_path) {
   std::map<std::string, std::string> out;
   lcm::LogFile log(log_path, "r");
   EXPECT_TRUE(log.good()) << log_path;
+  if (!log.good()) return out;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
     const std::string& ch = ev->channel;
     if (ch.size() > 6 && ch.compare(ch.size() - 6, 6, ".STATE") == 0) {
