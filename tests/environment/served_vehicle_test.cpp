@@ -11,6 +11,7 @@
 #include <shoal/vehicle_command_t.hpp>
 #include <shoal/vehicle_state_t.hpp>
 
+#include "../common/trivial_controller.hpp"
 #include "shoal/environment/environment_node.hpp"
 #include "shoal/environment/loaders.hpp"
 #include "shoal/environment/protocol.hpp"
@@ -27,34 +28,6 @@ using runtime::WallClock;
 
 const std::string kRun = "env-it";
 
-// The trivial controller of tests/vehicle_node (propeller at a fixed speed,
-// everything else neutral; answers a repeated STATE with its cached
-// COMMAND); it keeps every STATE it saw.
-struct TrivialController {
-  TrivialController(runtime::Bus& bus, double prop_omega_radps) : bus_(bus), omega_(prop_omega_radps) {
-    bus.Subscribe<shoal::vehicle_state_t>("tethys.STATE", [this](const shoal::vehicle_state_t& s, const std::string&) {
-      if (s.utime != last_utime_) {
-        last_utime_ = s.utime;
-        cmd_ = shoal::vehicle_command_t{};
-        cmd_.utime = s.utime;
-        cmd_.run_id = s.run_id;
-        cmd_.sender = "trivial";
-        cmd_.seq = seq_++;
-        cmd_.prop_omega_radps = omega_;
-        cmd_.vbs_volume_m3 = 500e-6;
-        cmd_.dat_ping_target = -1;
-        states[s.utime] = s;
-      }
-      bus_.Publish("tethys.COMMAND", cmd_);
-    });
-  }
-  runtime::Bus& bus_;
-  double omega_;
-  std::int64_t last_utime_{-1};
-  std::int64_t seq_{0};
-  shoal::vehicle_command_t cmd_{};
-  std::map<std::int64_t, shoal::vehicle_state_t> states;
-};
 
 // Forwards channels between two memq buses (the vehicle's side and the
 // server's side), optionally dropping the first `drop` messages of a channel
@@ -135,7 +108,7 @@ Outcome RunServed(const RunSetup& setup, bool split, int drop_replies = 0, int r
   o.timing = timing;
   vehicle::VehicleNode node(bus, scenario, specs.at(0), o,
                             vehicle::MakeWaterField(bus, scenario, specs.at(0), kRun, o.timing));
-  TrivialController ctl(bus, setup.prop_omega_radps);
+  testing::TrivialController ctl(bus, setup.prop_omega_radps);
   const auto deadline = WallClock::now() + std::chrono::seconds(30);
   while (!orch.finished()) {
     const int n = bus.HandleOnce(0) + (split ? server_bus.HandleOnce(0) : 0);

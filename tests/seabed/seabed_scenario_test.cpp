@@ -15,6 +15,7 @@
 #include <shoal/vehicle_state_t.hpp>
 
 #include "../common/process.hpp"
+#include "../common/trivial_controller.hpp"
 #include "../world/bathy_fixtures.hpp"
 #include "shoal/orchestrator/orchestrator.hpp"
 #include "shoal/runtime/node_main.hpp"
@@ -90,29 +91,6 @@ std::string ScenarioYaml() {
          "    initial: {north_m: 0, east_m: 150, depth_m: 10, yaw_deg: 90}\n";
 }
 
-// Full-ahead propeller, everything else neutral; keeps every STATE.
-struct TrivialController {
-  explicit TrivialController(runtime::Bus& bus) : bus_(bus) {
-    bus.Subscribe<shoal::vehicle_state_t>("tethys.STATE", [this](const shoal::vehicle_state_t& s, const std::string&) {
-      if (states.count(s.utime) == 0) {
-        states[s.utime] = s;
-        cmd_ = shoal::vehicle_command_t{};
-        cmd_.utime = s.utime;
-        cmd_.run_id = s.run_id;
-        cmd_.sender = "trivial";
-        cmd_.seq = seq_++;
-        cmd_.prop_omega_radps = 10.0 * M_PI;  // 300 rpm
-        cmd_.vbs_volume_m3 = 500e-6;
-        cmd_.dat_ping_target = -1;
-      }
-      bus_.Publish("tethys.COMMAND", cmd_);
-    });
-  }
-  runtime::Bus& bus_;
-  std::int64_t seq_{0};
-  shoal::vehicle_command_t cmd_{};
-  std::map<std::int64_t, shoal::vehicle_state_t> states;
-};
 
 struct Outcome {
   orchestrator::RunStatus status{};
@@ -144,7 +122,7 @@ Outcome RunScenario(bool tiles_from_server) {
   o.tiles_from_server = tiles_from_server;
   vehicle::VehicleNode node(bus, scenario, specs.at(0), o,
                             vehicle::MakeWaterField(bus, scenario, specs.at(0), "sb", o.timing));
-  TrivialController ctl(bus);
+  testing::TrivialController ctl(bus);
   runtime::RunLoop(
       bus,
       [&](WallClock::time_point now) {

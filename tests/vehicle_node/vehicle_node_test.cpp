@@ -8,6 +8,7 @@
 #include <shoal/vehicle_state_t.hpp>
 
 #include "../common/process.hpp"
+#include "../common/trivial_controller.hpp"
 #include "shoal/orchestrator/orchestrator.hpp"
 #include "shoal/runtime/node_main.hpp"
 #include "shoal/vehicle/vehicle_node.hpp"
@@ -26,44 +27,6 @@ const char* kScenario =
     "  - name: tethys\n"
     "    model: " SHOAL_SOURCE_DIR "/vehicle/models/tethys.yaml\n"
     "    initial: {north_m: 0, east_m: 0, depth_m: 10, yaw_deg: 90}\n";
-
-// The simplest controller: full-ahead propeller, everything else neutral;
-// answers a repeated STATE with its cached COMMAND. Optionally "loses" its
-// first answer to each of the first few STATEs to exercise retransmission.
-struct TrivialController {
-  TrivialController(runtime::Bus& bus, int drop_first) : bus_(bus), drop_(drop_first) {
-    bus.Subscribe<shoal::vehicle_state_t>("tethys.STATE", [this](const shoal::vehicle_state_t& s, const std::string&) {
-      ++states_seen;
-      if (s.utime == last_utime_) {
-        ++repeats;
-      } else {
-        last_utime_ = s.utime;
-        cmd_ = shoal::vehicle_command_t{};
-        cmd_.utime = s.utime;
-        cmd_.run_id = s.run_id;
-        cmd_.sender = "trivial";
-        cmd_.seq = seq_++;
-        cmd_.prop_omega_radps = 10.0 * M_PI;  // 300 rpm
-        cmd_.vbs_volume_m3 = 500e-6;
-        cmd_.dat_ping_target = -1;
-        last_state = s;
-        if (drop_ > 0) {
-          --drop_;
-          return;  // this answer is "lost"
-        }
-      }
-      bus_.Publish("tethys.COMMAND", cmd_);
-    });
-  }
-  runtime::Bus& bus_;
-  int drop_;
-  std::int64_t last_utime_{-1};
-  std::int64_t seq_{0};
-  shoal::vehicle_command_t cmd_{};
-  shoal::vehicle_state_t last_state{};
-  int states_seen{0};
-  int repeats{0};
-};
 
 struct RunOutcome {
   std::vector<std::uint64_t> hashes;
@@ -92,7 +55,7 @@ RunOutcome RunOnce(int drop_first) {
   o.timing.resend_after = std::chrono::milliseconds(2);
   vehicle::VehicleNode node(bus, scenario, specs.at(0), o,
                             vehicle::MakeWaterField(bus, scenario, specs.at(0), "vn", o.timing));
-  TrivialController ctl(bus, drop_first);
+  testing::TrivialController ctl(bus, 10.0 * M_PI, drop_first);
   runtime::RunLoop(
       bus,
       [&](WallClock::time_point now) {
