@@ -96,5 +96,19 @@ TEST(ScenarioLoader, TheCliReportsBadInputWithExitCode2) {
   EXPECT_NE(r.output.find("bad.yaml:1: duration_s: value -5 is out of range"), std::string::npos) << r.output;
 }
 
+TEST(ScenarioLoader, MissingFilesAreBadInputBeforeAnythingStarts) {
+  testing::TempDir d;
+  testing::WriteFile(d.path() + "/m.yaml",
+                     "duration_s: 5\nvehicles:\n  - name: a\n    model: nothere.yaml\n    initial: {depth_m: 5}\n");
+  auto r = testing::RunCmd(testing::ShoalBin() + " run " + d.path() + "/m.yaml --embedded --out " + d.path() + "/r1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("vehicles[0] (a).model"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothere.yaml"), std::string::npos) << r.output;
+  testing::WriteFile(d.path() + "/o.yaml", "duration_s: 5\nworld: {ocean_data: nothere.csv}\n");
+  r = testing::RunCmd(testing::ShoalBin() + " run " + d.path() + "/o.yaml --embedded --out " + d.path() + "/r2");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("world.ocean_data: ocean data file"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace shoal

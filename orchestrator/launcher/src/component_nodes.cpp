@@ -2,6 +2,10 @@
 // NodeBuilders() in nodes.cpp, in start order: servers before clients).
 #include "shoal/launcher/component_nodes.hpp"
 
+#include <filesystem>
+
+#include "shoal/vehicle/model_loader.hpp"
+
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/acoustics/node_setup.hpp"
 #include "shoal/controller/config.hpp"
@@ -129,8 +133,24 @@ std::vector<NodeSpec> ControllerNodeSpecs(const runtime::Scenario& s, const RunC
 }
 
 void ValidateVehicles(const runtime::Scenario& s) {
-  for (const auto& v : vehicle::ParseVehicles(s)) controller::LoadControllerSetup(s, v.name);
+  for (const auto& v : vehicle::ParseVehicles(s)) {
+    controller::LoadControllerSetup(s, v.name);
+    // A bad model file is bad input of this scenario (exit 2), caught before any process starts.
+    try {
+      vehicle::LoadVehicleModel(v.model_file);
+    } catch (const vehicle::ModelError& e) {
+      throw runtime::ConfigError(s.file + ": vehicles[" + std::to_string(v.index) + "] (" + v.name +
+                                 ").model: " + e.what());
+    }
+  }
   if (vehicle::ScenarioHasAcoustics(s)) acoustics::ValidateAcousticsSection(s);
+  const auto exists = [&](const std::string& key, const std::string& path, const std::string& what) {
+    if (!path.empty() && !std::filesystem::exists(s.Resolve(path))) {
+      throw runtime::ConfigError(s.file + ": world." + key + ": " + what + " '" + s.Resolve(path) + "' does not exist");
+    }
+  };
+  exists("ocean_data", s.world.ocean_data, "ocean data file");
+  exists("bathymetry", s.world.bathymetry, "tile index folder");
 }
 
 }  // namespace shoal::launcher
