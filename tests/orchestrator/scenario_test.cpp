@@ -108,6 +108,12 @@ TEST(ScenarioLoader, MissingFilesAreBadInputBeforeAnythingStarts) {
   r = testing::RunCmd(testing::ShoalBin() + " run " + d.path() + "/o.yaml --embedded --out " + d.path() + "/r2");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("world.ocean_data: ocean data file"), std::string::npos) << r.output;
+  testing::WriteFile(d.path() + "/bad.csv", "elapsed_time_second,latitude_degree\n0,abc,1\n");
+  testing::WriteFile(d.path() + "/c.yaml", "duration_s: 5\nworld: {ocean_data: bad.csv}\n");
+  r = testing::RunCmd(testing::ShoalBin() + " run " + d.path() + "/c.yaml --embedded --out " + d.path() + "/r3");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("world.ocean_data: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.csv"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 
 #include <filesystem>
 
+#include "shoal/environment/loaders.hpp"
 #include "shoal/vehicle/model_loader.hpp"
+#include "shoal/world/tile_format.hpp"
 
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/acoustics/node_setup.hpp"
@@ -151,6 +153,15 @@ void ValidateVehicles(const runtime::Scenario& s) {
   };
   exists("ocean_data", s.world.ocean_data, "ocean data file");
   exists("bathymetry", s.world.bathymetry, "tile index folder");
+  // Their contents too (a binary dataset is only mapped here, so this is cheap).
+  try {
+    if (!s.world.ocean_data.empty()) environment::LoadOceanData(s.Resolve(s.world.ocean_data));
+    if (!s.world.bathymetry.empty()) world::ReadTileIndex(s.Resolve(s.world.bathymetry) + "/index.yaml");
+  } catch (const environment::EnvironmentError& e) {
+    throw runtime::ConfigError(s.file + ": world.ocean_data: " + e.what());
+  } catch (const world::TileFormatError& e) {
+    throw runtime::ConfigError(s.file + ": world.bathymetry: " + e.what());
+  }
 }
 
 }  // namespace shoal::launcher
