@@ -13,6 +13,8 @@
 // (Links the vehicle library: a figure of the whole step, not a world/ dependency.)
 #include <benchmark/benchmark.h>
 
+#include "tile_row.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,44 +29,10 @@ namespace {
 
 const Geodetic kOrigin{36.80, -121.90, 0.0};
 
+// The Portuguese Ledge layout: 1000 m tiles at 1 m, 250 m overlap, a gentle slope east.
 std::string WriteTileRow(int count) {
-  const auto dir = std::filesystem::temp_directory_path() / "shoal_bench_seabed_steps";
-  std::filesystem::create_directories(dir);
-  TileIndex index;
-  index.origin = kOrigin;
-  TileLevel l;
-  l.resolution_m = 1.0;
-  l.tile_size_m = 1000.0;
-  l.overlap_m = 250.0;
-  l.nodes_per_side = 1001;
-  l.step_nodes = 750;
-  l.i_min = l.i_max = 0;
-  l.j_min = 0;
-  l.j_max = count - 1;
-  l.source = "benchmark plane";
-  l.built_by = "bench_seabed_steps";
-  const int n = l.nodes_per_side;
-  std::vector<float> nodes(static_cast<std::size_t>(n) * n);
-  for (int j = 0; j < count; ++j) {
-    const std::int64_t ge0 = static_cast<std::int64_t>(j) * l.step_nodes;
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c)
-        nodes[static_cast<std::size_t>(r) * n + c] = static_cast<float>(60.0 + 0.002 * static_cast<double>(ge0 + c));
-    const TileHeader h = MakeTileHeader(0, 0, j, n, n, 0, ge0, 1.0, nodes);
-    TileInfo t;
-    t.i = 0;
-    t.j = j;
-    t.file = "t" + std::to_string(j) + ".shtile";
-    t.bytes = sizeof(TileHeader) + h.payload_bytes;
-    t.min_depth_m = h.min_depth_m;
-    t.max_depth_m = h.max_depth_m;
-    const auto path = dir / t.file;
-    if (!std::filesystem::exists(path) || std::filesystem::file_size(path) != t.bytes) WriteTile(path.string(), h, nodes);
-    l.tiles.push_back(t);
-  }
-  index.levels.push_back(l);
-  WriteTileIndex((dir / "index.yaml").string(), index);
-  return dir.string();
+  return bench::WriteTileRow("seabed_steps", kOrigin, 1000.0, 1.0, 250.0, count,
+                             [](int, std::int64_t east_node) { return 60.0 + 0.002 * static_cast<double>(east_node); });
 }
 
 void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {

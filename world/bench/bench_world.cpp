@@ -4,6 +4,8 @@
 // tiler's own throughput is BM_TilerNode.
 #include <benchmark/benchmark.h>
 
+#include "tile_row.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -18,47 +20,12 @@ namespace {
 
 const Geodetic kOrigin{36.80, -121.90, 0.0};
 
-// A row of `count` tiles along east (i = 0), tile_size/res nodes, plane z.
+// A row of `count` tiles along east, a sloped plane.
 std::string WriteTileRow(const std::string& name, double size_m, double res_m, double overlap_m, int count) {
-  const auto dir = std::filesystem::temp_directory_path() / ("shoal_bench_world_" + name);
-  std::filesystem::create_directories(dir);
-  TileIndex index;
-  index.origin = kOrigin;
-  TileLevel l;
-  l.resolution_m = res_m;
-  l.tile_size_m = size_m;
-  l.overlap_m = overlap_m;
-  l.nodes_per_side = static_cast<int>(std::lround(size_m / res_m)) + 1;
-  l.step_nodes = static_cast<int>(std::lround((size_m - overlap_m) / res_m));
-  l.i_min = 0;
-  l.i_max = 0;
-  l.j_min = 0;
-  l.j_max = count - 1;
-  l.source = "benchmark plane";
-  l.built_by = "bench_world";
-  const int n = l.nodes_per_side;
-  std::vector<float> nodes(static_cast<std::size_t>(n) * n);
-  for (int j = 0; j < count; ++j) {
-    const std::int64_t ge0 = static_cast<std::int64_t>(j) * l.step_nodes;
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c)
-        nodes[static_cast<std::size_t>(r) * n + c] =
-            static_cast<float>(80.0 + 0.01 * r * res_m + 0.002 * static_cast<double>(ge0 + c) * res_m);
-    const TileHeader h = MakeTileHeader(0, 0, j, n, n, 0, ge0, res_m, nodes);
-    TileInfo t;
-    t.i = 0;
-    t.j = j;
-    t.file = "t" + std::to_string(j) + ".shtile";
-    t.bytes = sizeof(TileHeader) + h.payload_bytes;
-    t.min_depth_m = h.min_depth_m;
-    t.max_depth_m = h.max_depth_m;
-    const auto path = dir / t.file;
-    if (!std::filesystem::exists(path) || std::filesystem::file_size(path) != t.bytes) WriteTile(path.string(), h, nodes);
-    l.tiles.push_back(t);
-  }
-  index.levels.push_back(l);
-  WriteTileIndex((dir / "index.yaml").string(), index);
-  return dir.string();
+  return bench::WriteTileRow("world_" + name, kOrigin, size_m, res_m, overlap_m, count,
+                             [res_m](int r, std::int64_t east_node) {
+                               return 80.0 + 0.01 * r * res_m + 0.002 * static_cast<double>(east_node) * res_m;
+                             });
 }
 
 void BM_TileLoad_1000m_1m(benchmark::State& state) {
