@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
+#include <unistd.h>
 
 #include "bathy_fixtures.hpp"
 #include "shoal/world/projection.hpp"
@@ -323,6 +325,40 @@ TEST(TileFormat, TruncatedTileIsRejected) {
     ADD_FAILURE();
   } catch (const TileFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("size mismatch"), std::string::npos) << e.what();
+  }
+}
+
+// Tile::Read (O_DIRECT into recycled page-aligned buffers, what the vehicle
+// cache uses) must give the bytes Tile::Map gives: for files whose size is not
+// a multiple of the 4 KiB block, after buffers of other sizes were recycled,
+// and on tmpfs, which refuses O_DIRECT (buffered fallback).
+TEST(TileFormat, ReadGivesTheSameNodesAsMapAcrossRecycledBuffersAndFileSystems) {
+  std::vector<std::string> dirs = {TempDir("fmt_read")};
+  if (std::filesystem::is_directory("/dev/shm")) {
+    dirs.push_back("/dev/shm/shoal_fmt_read_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dirs.back());
+    std::filesystem::create_directories(dirs.back());
+  }
+  for (const std::string& dir : dirs) {
+    TilerOptions opt = Options(dir);
+    const TilerReport rep = BuildTiles(SmallDem(), opt);
+    ASSERT_GE(rep.level.tiles.size(), 2u);
+    for (int pass = 0; pass < 3; ++pass) {  // later passes reuse the buffers released by earlier ones
+      for (const TileInfo& info : rep.level.tiles) {
+        const std::string f = dir + "/" + info.file;
+        ASSERT_NE(std::filesystem::file_size(f) % 4096, 0u) << "want a size that is not a whole number of blocks";
+        const auto read = Tile::Read(f);
+        const auto mapped = Tile::Map(f);
+        ASSERT_EQ(read->bytes(), mapped->bytes());
+        EXPECT_EQ(std::memcmp(&read->header(), &mapped->header(), sizeof(TileHeader)), 0);
+        const std::size_t n = static_cast<std::size_t>(read->header().rows) * read->header().cols;
+        EXPECT_EQ(std::memcmp(read->nodes(), mapped->nodes(), n * sizeof(float)), 0) << f;
+      }
+    }
+    std::filesystem::resize_file(dir + "/" + rep.level.tiles.at(0).file,
+                                 std::filesystem::file_size(dir + "/" + rep.level.tiles.at(0).file) - 4);
+    EXPECT_THROW(Tile::Read(dir + "/" + rep.level.tiles.at(0).file), TileFormatError);
+    if (dir.rfind("/dev/shm/", 0) == 0) std::filesystem::remove_all(dir);
   }
 }
 

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <new>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -24,39 +26,74 @@ namespace {
 // stalling the physics thread for tens of microseconds at each tile change.
 // Buffers released here are reused for the next tile read instead: their
 // pages stay mapped, so a tile change costs no unmapping and no page faults.
-// At most kPoolBuffers are kept (the rest are freed as usual).
+// At most kPoolBuffers are kept (the rest are freed as usual). Buffers are
+// page-aligned so tiles can be read with O_DIRECT (see Tile::Read).
 constexpr std::size_t kPoolBuffers = 8;
+constexpr std::size_t kDirectAlign = 4096;  // O_DIRECT: buffer, offset and length in whole blocks
 std::mutex g_pool_mu;
-std::vector<std::vector<unsigned char>> g_pool;
+std::vector<std::pair<unsigned char*, std::size_t>> g_pool;
 
-std::vector<unsigned char> TakeBuffer(std::size_t size) {
-  std::lock_guard<std::mutex> lk(g_pool_mu);
-  for (auto it = g_pool.begin(); it != g_pool.end(); ++it) {
-    if (it->capacity() >= size) {
-      std::vector<unsigned char> b = std::move(*it);
-      g_pool.erase(it);
-      b.resize(size);
-      return b;
+std::size_t RoundUp(std::size_t n) { return (n + kDirectAlign - 1) / kDirectAlign * kDirectAlign; }
+
+std::pair<unsigned char*, std::size_t> TakeBuffer(std::size_t size) {
+  {
+    std::lock_guard<std::mutex> lk(g_pool_mu);
+    for (auto it = g_pool.begin(); it != g_pool.end(); ++it) {
+      if (it->second >= size) {
+        const auto b = *it;
+        g_pool.erase(it);
+        return b;
+      }
     }
   }
-  return std::vector<unsigned char>(size);
+  const std::size_t capacity = RoundUp(size);
+  void* p = nullptr;
+  if (posix_memalign(&p, kDirectAlign, capacity) != 0) throw std::bad_alloc();
+  std::memset(p, 0, capacity);  // fault the pages in now, not during a later read
+  return {static_cast<unsigned char*>(p), capacity};
 }
 
-void GiveBuffer(std::vector<unsigned char>&& b) {
-  if (b.capacity() < (1u << 16)) return;
-  std::lock_guard<std::mutex> lk(g_pool_mu);
-  if (g_pool.size() < kPoolBuffers) g_pool.push_back(std::move(b));
+void GiveBuffer(unsigned char* data, std::size_t capacity) {
+  if (data == nullptr) return;
+  {
+    std::lock_guard<std::mutex> lk(g_pool_mu);
+    if (g_pool.size() < kPoolBuffers) {
+      g_pool.emplace_back(data, capacity);
+      return;
+    }
+  }
+  std::free(data);
+}
+
+// Reads [0, size) of `fd` into `buf` (capacity >= RoundUp(size)); false on a
+// short read or an error (errno set).
+bool ReadAll(int fd, unsigned char* buf, std::size_t size, std::size_t* done) {
+  *done = 0;
+  while (*done < size) {
+    const ssize_t n = ::pread(fd, buf + *done, RoundUp(size - *done), static_cast<off_t>(*done));
+    if (n <= 0) return false;
+    *done += static_cast<std::size_t>(n);
+  }
+  return true;
 }
 
 }  // namespace
 
 Tile::~Tile() {
   if (mapped_ && base_) munmap(const_cast<unsigned char*>(base_), size_);
-  if (pooled_) GiveBuffer(std::move(owned_));
+  GiveBuffer(pooled_.data, pooled_.capacity);
 }
 
+// Tiles are read with O_DIRECT where the file system allows it: the disk
+// controller writes the bytes straight into the (recycled) buffer, so loading
+// a 4 MB tile neither copies through the CPU nor evicts the physics' working
+// set from the caches. (A buffered read() copies the tile through L1/L2/L3,
+// and the next physics substep then refills its caches from DRAM: 10-40 us
+// on this kind of VM, against a 2.5 us substep.) File systems without
+// O_DIRECT (tmpfs) fall back to a buffered read.
 std::unique_ptr<Tile> Tile::Read(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_DIRECT);
+  if (fd < 0 && errno == EINVAL) fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw TileFormatError(path + ": cannot open tile: " + std::strerror(errno));
   struct stat st {};
   if (fstat(fd, &st) != 0) {
@@ -68,25 +105,25 @@ std::unique_ptr<Tile> Tile::Read(const std::string& path) {
     ::close(fd);
     throw TileFormatError(path + ": " + std::to_string(size) + " bytes, shorter than a tile header");
   }
-  std::vector<unsigned char> buf = TakeBuffer(size);
+  const auto [buf, capacity] = TakeBuffer(RoundUp(size));
   std::size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::pread(fd, buf.data() + done, size - done, static_cast<off_t>(done));
-    if (n <= 0) {
-      ::close(fd);
-      GiveBuffer(std::move(buf));
-      throw TileFormatError(path + ": read failed after " + std::to_string(done) + " of " + std::to_string(size) +
-                            " bytes");
-    }
-    done += static_cast<std::size_t>(n);
+  bool ok = ReadAll(fd, buf, size, &done);
+  if (!ok && done == 0 && errno == EINVAL) {  // O_DIRECT refused at read time: buffered
+    ::close(fd);
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    ok = fd >= 0 && ReadAll(fd, buf, size, &done);
   }
-  ::close(fd);
+  if (fd >= 0) ::close(fd);
+  if (!ok) {
+    GiveBuffer(buf, capacity);
+    throw TileFormatError(path + ": read failed after " + std::to_string(done) + " of " + std::to_string(size) +
+                          " bytes");
+  }
   std::unique_ptr<Tile> t(new Tile());
   t->name_ = path;
-  t->owned_ = std::move(buf);
-  t->pooled_ = true;
+  t->pooled_ = {buf, capacity};
   t->size_ = size;
-  t->base_ = t->owned_.data();
+  t->base_ = buf;
   t->Validate();
   return t;
 }

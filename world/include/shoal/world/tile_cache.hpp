@@ -171,7 +171,7 @@ class TileCache {
   std::deque<TileKey> queue_;
   std::set<TileKey> queued_or_running_;
   std::vector<std::pair<TileKey, std::unique_ptr<Tile>>> done_;
-  std::vector<std::unique_ptr<Tile>> trash_;  // evicted tiles the worker unmaps (munmap of 4 MB: ~0.2 ms)
+  std::vector<std::unique_ptr<Tile>> trash_;  // evicted tiles the worker releases (munmap of a mapped 4 MB tile: ~0.2 ms)
   std::size_t inflight_bytes_{0};
   bool stop_{false};
   std::thread worker_;

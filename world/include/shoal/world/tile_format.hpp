@@ -90,8 +90,11 @@ class Tile {
   const unsigned char* base_{nullptr};
   std::size_t size_{0};
   bool mapped_{false};
-  bool pooled_{false};  // owned_ goes back to the buffer pool
-  std::vector<unsigned char> owned_;
+  std::vector<unsigned char> owned_;  // FromBytes
+  struct PoolBuffer {                 // Read: page-aligned, returned to the pool on release
+    unsigned char* data{nullptr};
+    std::size_t capacity{0};
+  } pooled_;
   const TileHeader* header_{nullptr};
   const float* nodes_{nullptr};
   double inv_res_{1.0};
