@@ -1,8 +1,8 @@
 // Worst physics-step time during tile changes in a vehicle run: a Tethys
 // VehicleSim at full thrust (~2 m/s) over a row of 1000 m / 1 m tiles (the
 // Portuguese Ledge layout, 4 MB each), 20 ms substeps, Ensure() before every
-// substep as the vehicle node does, for ~5.5 km (7 tile loads, 7 releases,
-// 7 owner switches at seams).
+// substep as the vehicle node does, for a 20 km transit (27 tile loads and
+// releases, 27 owner switches at seams).
 //
 // "During tile changes": every substep of the window (10 substeps, 200 ms)
 // that follows a Prefetch that changed the resident set, every substep whose
@@ -80,7 +80,7 @@ Transit RunTransit(int mode, const std::string& dir, const vehicle::VehicleParam
   sim.SetSeabed(&seabed);
   vehicle::ActuatorCommand cmd;
   cmd.prop_omega_radps = params.propeller.max_omega_radps;
-  const int n_steps = static_cast<int>(2800.0 / kDt_s);  // ~5.5 km
+  const int n_steps = static_cast<int>(9800.0 / kDt_s);  // ~20 km
   Transit out;
   out.us.reserve(static_cast<std::size_t>(n_steps));
   out.change.reserve(static_cast<std::size_t>(n_steps));
@@ -128,7 +128,7 @@ double Median(std::vector<double> v) {
 
 void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
   const int mode = static_cast<int>(state.range(0));
-  const std::string dir = WriteTileRow(8);
+  const std::string dir = WriteTileRow(29);  // 22 km of tiles
   const vehicle::VehicleParams params = vehicle::LoadVehicleModel(SHOAL_SOURCE_DIR "/vehicle/models/tethys.yaml");
   std::vector<Transit> runs;
   for (auto _ : state) {
