@@ -223,6 +223,39 @@ void BM_Floor_EightRandomLines(benchmark::State& state) {
   }
 }
 
+void BM_Floor_PipelinedRandomLines(benchmark::State& state) {
+  // The machine's best case for random reads: one double from each of 64
+  // random cache lines of the same 1 GB per iteration, every line prefetched
+  // 32 reads ahead, so as many misses overlap as the core can hold. Reported
+  // per line: a query can never cost less than (lines it needs) x this.
+  // 16 corners x 5 doubles = 640 bytes = 10 lines at the very least for a
+  // full sample in any layout; one variable needs 8 separate lines in this
+  // layout (4 depth/lat pairs x 2 slices), 4 in the best one without copies.
+  Fixture& f = Get();
+  constexpr std::size_t kLines = 64, kAhead = 32;
+  static const std::vector<std::size_t> at = [&] {  // random offsets, drawn before timing
+    std::vector<std::size_t> v(kQueries + kAhead);
+    std::uint64_t x = 987654321;
+    for (std::size_t& o : v) o = (x = shoal::world::Mix64(x)) % f.grid.num_values();
+    return v;
+  }();
+  const double* data = f.grid.data();
+  std::size_t k = 0;
+  double sum = 0.0;
+  for (std::size_t j = 0; j < kAhead; ++j) __builtin_prefetch(data + at[j]);
+  for (auto _ : state) {
+    for (std::size_t j = k; j < k + kLines; ++j) {
+      __builtin_prefetch(data + at[j + kAhead]);
+      sum += data[at[j]];
+    }
+    k = (k + kLines) & (kQueries - 1);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kLines));
+  state.counters["ns_per_line"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kLines), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 void BM_Shoal_LocalCell(benchmark::State& state) {
   // The vehicle side of the server protocol: interpolate in a held cell,
   // fetching a new cell (here from the grid directly) only on leaving it.
@@ -311,6 +344,7 @@ BENCHMARK(BM_Shoal_AllVariables)->ArgNames({"path", "huge"})->ArgsProduct({{0, 1
 BENCHMARK(BM_Shoal_Batch)->ArgNames({"all", "huge"})->ArgsProduct({{0, 1}, {0, 1}});
 BENCHMARK(BM_Shoal_LocalCell);
 BENCHMARK(BM_Floor_EightRandomLines)->ArgName("huge")->Arg(0)->Arg(1);
+BENCHMARK(BM_Floor_PipelinedRandomLines);
 BENCHMARK(BM_Paper_BinarySearch)->ArgName("path")->Arg(0)->Arg(1);
 BENCHMARK(BM_Naive_StdMap)->ArgName("path")->Arg(0)->Arg(1);
 BENCHMARK(BM_LoadBinary)->ArgName("mode")->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(3);
