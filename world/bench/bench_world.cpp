@@ -30,13 +30,17 @@ std::string WriteTileRow(const std::string& name, double size_m, double res_m, d
 
 void BM_TileLoad_1000m_1m(benchmark::State& state) {
   const std::string dir = WriteTileRow("load", 1000, 1, 250, 1);
+  // Arg 0: Tile::Map (page cache, MAP_POPULATE). Arg 1: Tile::Read, what the
+  // vehicle's cache uses: O_DIRECT from the disk into a recycled buffer (on
+  // the loader thread, so it is wall time the physics does not wait for).
+  const bool direct = state.range(0) != 0;
   for (auto _ : state) {
-    auto t = Tile::Map(dir + "/t0.shtile");
+    auto t = direct ? Tile::Read(dir + "/t0.shtile") : Tile::Map(dir + "/t0.shtile");
     benchmark::DoNotOptimize(t->Node(500, 500));
   }
   state.counters["tile_MB"] = 1001.0 * 1001 * 4 / 1e6;
 }
-BENCHMARK(BM_TileLoad_1000m_1m)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TileLoad_1000m_1m)->ArgName("read")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 struct Resident {
   Resident() {
