@@ -133,12 +133,17 @@ std::string ConfigNode::String(const std::string& key, const std::string& fallba
 
 std::string ConfigNode::OneOf(const std::string& key, std::initializer_list<const char*> choices,
                               const std::string& fallback) const {
+  return OneOf(key, std::vector<std::string>(choices.begin(), choices.end()), fallback);
+}
+
+std::string ConfigNode::OneOf(const std::string& key, const std::vector<std::string>& choices,
+                              const std::string& fallback) const {
   if (!Has(key)) return fallback;
   const std::string v = String(key);
   std::string list;
-  for (const char* c : choices) {
+  for (const std::string& c : choices) {
     if (v == c) return v;
-    list += (list.empty() ? "" : ", ") + std::string(c);
+    list += (list.empty() ? "" : ", ") + c;
   }
   Fail(key, "'" + v + "' is not one of: " + list);
 }

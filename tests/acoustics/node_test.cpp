@@ -183,7 +183,9 @@ faults:
   EXPECT_EQ(t.lost_modem_off, 1u);      // frame 1 at b
   EXPECT_EQ(t.rejected_modem_off, 1u);  // frame 3 at c
   ASSERT_FALSE(r.stats.empty());
-  EXPECT_EQ(r.stats.back().lost_modem_off, 2);
+  EXPECT_EQ(r.stats.back().lost_modem_off, 1);      // each cause in its own field
+  EXPECT_EQ(r.stats.back().rejected_modem_off, 1);
+  EXPECT_EQ(r.stats.back().lost_fault, 0);
   EXPECT_EQ(r.stats.back().delivered, 1);
   EXPECT_EQ(r.stats.back().sent, 2);
 }
@@ -206,7 +208,8 @@ faults:
   EXPECT_EQ(std::get<3>(got[1]), Us(1.0 + 0.2 + FrameS(3)));  // the corrupted frame still held the modem
   EXPECT_EQ(r.channel_stats.total.lost_fault, 1u);
   EXPECT_EQ(r.stats.back().sent, 3);
-  EXPECT_EQ(r.stats.back().lost_modem_off, 1);
+  EXPECT_EQ(r.stats.back().lost_fault, 1);
+  EXPECT_EQ(r.stats.back().lost_modem_off, 0);
 }
 
 TEST(AcousticsNode, StatsArePublishedWhenTheyChange) {

@@ -56,14 +56,19 @@ TEST(Navigation, GpsFixResetsThePosition) {
   EXPECT_TRUE(dr.estimate().has_gps_fix);
   EXPECT_NEAR(dr.estimate().gps_correction_m, 101.2, 1e-6);
   EXPECT_EQ(dr.estimate().dr_distance_m, 0.0);
-  // A fix 1 km north of the origin lands 1 km north (to the geodesy's precision).
+  // A fix reported by the vehicle's GPS (LocalFrame::LatLonOf of its flat
+  // horizontal position) lands exactly there, also 20 km out, where the
+  // tangent-plane projection of the surface point (ToNed) is off by
+  // ~d^3/R^2 ~ 0.2 mm horizontally (the 1e-6 m tolerance: geodesy round trip).
+  const Eigen::Vector2d far(12000.0, -16000.0);
   Input north = test::StateAt(1.4, 0.2);
   north.gps_valid = true;
-  const world::Geodetic g = dr.frame().ToGeodetic(Eigen::Vector3d(1000.0, 0.0, 0.0));
+  const world::Geodetic g = dr.frame().LatLonOf(far.x(), far.y());
   north.gps_lat_deg = g.lat_deg;
   north.gps_lon_deg = g.lon_deg;
   dr.Update(north);
-  EXPECT_NEAR(dr.estimate().p_ne_m.x(), 1000.0, 1e-3);
+  EXPECT_NEAR((dr.estimate().p_ne_m - far).norm(), 0.0, 1e-6);
+  EXPECT_GT((dr.frame().ToNed(g).head<2>() - far).norm(), 1e-5);  // what ToNed would have given
 }
 
 TEST(Navigation, RepeatedStampDoesNotAdvance) {

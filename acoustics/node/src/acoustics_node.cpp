@@ -81,7 +81,10 @@ shoal::acoustic_stats_t ToStatsMessage(const ModemStats& t) {
   s.lost_noise = static_cast<std::int64_t>(t.lost_noise);
   s.lost_collision = static_cast<std::int64_t>(t.lost_collision);
   s.lost_half_duplex = static_cast<std::int64_t>(t.lost_half_duplex);
-  s.lost_modem_off = static_cast<std::int64_t>(t.lost_modem_off + t.rejected_modem_off + t.lost_fault);
+  s.lost_modem_off = static_cast<std::int64_t>(t.lost_modem_off);
+  s.lost_fault = static_cast<std::int64_t>(t.lost_fault);
+  s.rejected_modem_off = static_cast<std::int64_t>(t.rejected_modem_off);
+  s.rejected_oversize = static_cast<std::int64_t>(t.rejected_oversize);
   s.dat_fixes = static_cast<std::int64_t>(t.dat_fixes);
   s.dat_timeouts = static_cast<std::int64_t>(t.dat_timeouts);
   return s;

@@ -46,6 +46,29 @@ std::string Fmt(const char* f, double a) {
   return b;
 }
 
+// Every count of acoustic_stats_t, in the message's order: what an
+// acoustic_stat assertion may name and what the summary reports.
+std::vector<std::pair<std::string, std::int64_t>> AcousticStatFields(const shoal::acoustic_stats_t& s) {
+  return {{"sent", s.sent},
+          {"delivered", s.delivered},
+          {"lost_range", s.lost_range},
+          {"lost_noise", s.lost_noise},
+          {"lost_collision", s.lost_collision},
+          {"lost_half_duplex", s.lost_half_duplex},
+          {"lost_modem_off", s.lost_modem_off},
+          {"lost_fault", s.lost_fault},
+          {"rejected_modem_off", s.rejected_modem_off},
+          {"rejected_oversize", s.rejected_oversize},
+          {"dat_fixes", s.dat_fixes},
+          {"dat_timeouts", s.dat_timeouts}};
+}
+
+std::vector<std::string> AcousticStatNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, value] : AcousticStatFields(shoal::acoustic_stats_t{})) names.push_back(name);
+  return names;
+}
+
 }  // namespace
 
 RunLog ReadRunLog(const std::string& path, const std::string& run_id) {
@@ -91,8 +114,7 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list) {
     a.after_s = n.Double("after_s", 0.0, 1e9, 0.0);
     a.before_s = n.Double("before_s", 0.0, 1e18, 1e18);
     if (a.kind == "acoustic_stat") {
-      a.stat = n.OneOf("stat", {"sent", "delivered", "lost_range", "lost_noise", "lost_collision", "lost_half_duplex",
-                                "lost_modem_off", "dat_fixes", "dat_timeouts"}, "");
+      a.stat = n.OneOf("stat", AcousticStatNames(), "");
       if (a.stat.empty()) n.Fail("stat", "required key is missing");
       a.min = n.Double("min", 0.0, 1e18, 0.0);
       a.max = n.Double("max", 0.0, 1e18, 1e18);
@@ -131,10 +153,8 @@ AssertionResult Evaluate(const AssertionSpec& a, const RunLog& log) {
       return r;
     }
     const auto& s = *log.acoustic_stats;
-    const std::map<std::string, std::int64_t> v = {
-        {"sent", s.sent}, {"delivered", s.delivered}, {"lost_range", s.lost_range}, {"lost_noise", s.lost_noise},
-        {"lost_collision", s.lost_collision}, {"lost_half_duplex", s.lost_half_duplex},
-        {"lost_modem_off", s.lost_modem_off}, {"dat_fixes", s.dat_fixes}, {"dat_timeouts", s.dat_timeouts}};
+    const auto fields = AcousticStatFields(s);
+    const std::map<std::string, std::int64_t> v(fields.begin(), fields.end());
     const double x = static_cast<double>(v.at(a.stat));
     r.passed = x >= a.min && x <= a.max;
     r.detail = a.stat + " = " + std::to_string(v.at(a.stat)) + " (want " + Fmt("%g", a.min) + ".." + Fmt("%g", a.max) + ")";
@@ -285,15 +305,7 @@ std::vector<SummarySection> MissionSections(const SummaryInput& in) {
   if (log.acoustic_stats) {
     const auto& s = *log.acoustic_stats;
     Json a = Json::Object();
-    a.Key("sent").Int(s.sent);
-    a.Key("delivered").Int(s.delivered);
-    a.Key("lost_range").Int(s.lost_range);
-    a.Key("lost_noise").Int(s.lost_noise);
-    a.Key("lost_collision").Int(s.lost_collision);
-    a.Key("lost_half_duplex").Int(s.lost_half_duplex);
-    a.Key("lost_modem_off").Int(s.lost_modem_off);
-    a.Key("dat_fixes").Int(s.dat_fixes);
-    a.Key("dat_timeouts").Int(s.dat_timeouts);
+    for (const auto& [name, value] : AcousticStatFields(s)) a.Key(name).Int(value);
     out.push_back({"acoustics", a.str(), {}, ""});
   }
   if (auto list = in.scenario.root.OptionalChild("assertions")) {

@@ -8,7 +8,7 @@ namespace {
 Eigen::Vector2d StartPosition(const ControllerConfig& c, const world::Geodetic& origin) {
   if (!std::isfinite(c.start_lat_deg) || !std::isfinite(c.start_lon_deg)) return Eigen::Vector2d::Zero();
   const world::LocalFrame f(origin);
-  return f.ToNed(world::Geodetic{c.start_lat_deg, c.start_lon_deg, 0.0}).head<2>();
+  return f.HorizontalOf(c.start_lat_deg, c.start_lon_deg);
 }
 
 }  // namespace

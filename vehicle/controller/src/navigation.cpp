@@ -17,8 +17,10 @@ DeadReckoning::DeadReckoning(const world::Geodetic& origin, Eigen::Vector2d star
 }
 
 Eigen::Vector2d DeadReckoning::ToNe(double lat_deg, double lon_deg) const {
-  const Eigen::Vector3d p = frame_.ToNed(world::Geodetic{lat_deg, lon_deg, 0.0});
-  return p.head<2>();
+  // The exact inverse of the vehicle's GPS (LocalFrame::LatLonOf): the
+  // flat-frame horizontal position, not the tangent-plane projection of the
+  // surface point (ToNed), which drifts from it with range.
+  return frame_.HorizontalOf(lat_deg, lon_deg);
 }
 
 void DeadReckoning::Update(const Input& in) {

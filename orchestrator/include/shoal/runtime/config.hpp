@@ -50,6 +50,8 @@ class ConfigNode {
   std::string String(const std::string& key, const std::string& fallback) const;
   std::string OneOf(const std::string& key, std::initializer_list<const char*> choices,
                     const std::string& fallback) const;
+  std::string OneOf(const std::string& key, const std::vector<std::string>& choices,
+                    const std::string& fallback) const;
   std::vector<double> Doubles(const std::string& key, std::size_t n) const;  // fixed-size list
 
   // "file:line: path.key: reason"

@@ -42,10 +42,11 @@ namespace shoal::acoustics {
 inline constexpr const char* kAcousticsNodeName = "acoustics";
 inline constexpr const char* kStatsChannel = "ACOUSTICS.STATS";
 
-// The published statistics from the channel's counters. `lost_modem_off`
-// counts every loss a fault caused: receptions at a receiver whose modem was
-// off, frames a sender could not send because its modem was off (once per
-// request), and receptions of a frame corrupted by drop_next_frame.
+// The published statistics from the channel's counters, summed over modems:
+// each loss cause on its own (a reception lost at a receiver whose modem was
+// off, a reception of a frame corrupted by drop_next_frame, a request refused
+// because the sender's modem was off or the frame too long); `sent` counts
+// frames, DAT pings and DAT replies.
 shoal::acoustic_stats_t ToStatsMessage(const ModemStats& total);
 
 class AcousticsNode {
