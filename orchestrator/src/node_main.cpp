@@ -48,6 +48,27 @@ double Args::GetDouble(const std::string& name, double fallback) const {
   }
 }
 
+std::vector<int> Args::GetIntList(const std::string& name, const std::string& fallback, int lo, int hi) const {
+  const std::string text = Get(name, fallback);
+  std::vector<int> out;
+  for (const std::string& item : SplitList(text)) {
+    std::size_t used = 0;
+    long long v = 0;
+    try {
+      v = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || v < lo || v > hi) {
+      throw std::invalid_argument("--" + name + ": '" + item + "' is not an integer in [" + std::to_string(lo) + ", " +
+                                  std::to_string(hi) + "] (want a list like 1,2,4)");
+    }
+    out.push_back(static_cast<int>(v));
+  }
+  if (out.empty()) throw std::invalid_argument("--" + name + " is empty (want a list like 1,2,4)");
+  return out;
+}
+
 long long Args::GetInt(const std::string& name, long long fallback) const {
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;

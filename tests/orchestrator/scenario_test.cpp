@@ -116,5 +116,20 @@ TEST(ScenarioLoader, MissingFilesAreBadInputBeforeAnythingStarts) {
   EXPECT_NE(r.output.find("bad.csv"), std::string::npos) << r.output;
 }
 
+TEST(ShoalCli, BadFlagsAndFilesOfTheOtherCommandsAreUsageErrors) {
+  testing::TempDir d;
+  testing::WriteFile(d.path() + "/not_a_log.lcm", "this is not an LCM log\n");
+  auto r = testing::RunCmd(testing::ShoalBin() + " replay " + d.path() + "/not_a_log.lcm");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not_a_log.lcm: not an LCM log"), std::string::npos) << r.output;
+  r = testing::RunCmd(testing::ShoalBin() + " bench sync --participants 1,x");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--participants: 'x' is not an integer"), std::string::npos) << r.output;
+  r = testing::RunCmd(testing::ShoalBin() + " bench mission --fleet 0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--fleet: '0' is not an integer in [1, 64]"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("hotbunk"), std::string::npos) << "nothing runs before the flags are checked";
+}
+
 }  // namespace
 }  // namespace shoal

@@ -129,6 +129,7 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   const std::string source_dir = SHOAL_SOURCE_DIR_FOR_BENCH;
   const std::string scenario = a.Get("scenario", source_dir + "/scenarios/hotbunk.yaml");
   const unsigned cores = std::thread::hardware_concurrency();
+  const std::vector<int> fleet = a.GetIntList("fleet", "1,2,4,8", 1, 64);  // bad flags before any run
   RunOptions o;
   o.quiet = true;
   o.bus = runtime::BusConfigFromArgs(a);
@@ -152,8 +153,8 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
     row(s, true);
     if (udpm) row(s, false);
     const double duration = a.GetDouble("duration-s", 600.0);
-    for (const auto& ns : runtime::SplitList(a.Get("fleet", "1,2,4,8"))) {
-      const int n = std::stoi(ns);
+    for (const int n : fleet) {
+      const std::string ns = std::to_string(n);
       const std::string file = "/tmp/shoal-fleet-" + std::to_string(::getpid()) + "-" + ns + ".yaml";
       std::ofstream(file) << FleetScenario(n, duration, source_dir);
       const auto fs = runtime::LoadScenario(file);
@@ -182,8 +183,7 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
     std::cerr << "shoal bench: unknown benchmark '" << what << "'\n" << kBenchUsage;
     return kExitUsage;
   }
-  std::vector<int> ns;
-  for (const auto& s : runtime::SplitList(a.Get("participants", "1,2,4,8,16"))) ns.push_back(std::stoi(s));
+  const std::vector<int> ns = a.GetIntList("participants", "1,2,4,8,16", 1, 256);
   const long long windows = a.GetInt("windows", 5000);
   const std::string mode = a.Get("mode", "all");
   auto bus = runtime::BusConfigFromArgs(a);

@@ -121,6 +121,18 @@ int ReplayMain(int argc, char** argv) {
     std::cerr << "shoal replay: no log at " << log << "\n";
     return launcher::kExitUsage;
   }
+  {
+    // An LCM log starts with an event header whose sync word is 0xEDA1DA01
+    // (big-endian); anything else would only get lcm-logplayer's terse error.
+    unsigned char sync[4] = {0, 0, 0, 0};
+    std::ifstream f(log, std::ios::binary);
+    f.read(reinterpret_cast<char*>(sync), 4);
+    if (!f || sync[0] != 0xED || sync[1] != 0xA1 || sync[2] != 0xDA || sync[3] != 0x01) {
+      std::cerr << "shoal replay: " << log << ": not an LCM log (" << (f ? "bad sync word" : "shorter than a header")
+                << ")\n";
+      return launcher::kExitUsage;
+    }
+  }
   std::vector<std::string> args = {"lcm-logplayer", "-s", a.Get("speed", "1")};
   if (a.Has("lcm-url")) {
     args.push_back("-l");

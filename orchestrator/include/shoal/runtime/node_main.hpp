@@ -20,6 +20,9 @@ class Args {
   bool Has(const std::string& name) const;
   double GetDouble(const std::string& name, double fallback) const;  // throws std::invalid_argument naming the flag
   long long GetInt(const std::string& name, long long fallback) const;
+  // --name 1,2,4: comma-separated integers in [lo, hi]; throws
+  // std::invalid_argument naming the flag and the bad item.
+  std::vector<int> GetIntList(const std::string& name, const std::string& fallback, int lo, int hi) const;
   const std::vector<std::string>& positional() const { return positional_; }
   // Flags given but not in `known`: a clear error beats a silently ignored typo.
   std::vector<std::string> Unknown(const std::vector<std::string>& known) const;
