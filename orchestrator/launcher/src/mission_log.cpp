@@ -101,7 +101,12 @@ RunLog ReadRunLog(const std::string& path, const std::string& run_id) {
   return log;
 }
 
-std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list) {
+std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list, const std::vector<std::string>* vehicles) {
+  auto known = [&](const runtime::ConfigNode& n, const char* key, const std::string& name) {
+    if (vehicles && std::find(vehicles->begin(), vehicles->end(), name) == vehicles->end()) {
+      n.Fail(key, "vehicle '" + name + "' is not in the scenario's vehicles");
+    }
+  };
   std::vector<AssertionSpec> out;
   for (const auto& n : list.Items()) {
     n.AllowKeys({"name", "kind", "vehicle", "other", "match", "value", "tolerance", "min", "max", "after_s",
@@ -120,10 +125,12 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list) {
       a.max = n.Double("max", 0.0, 1e18, 1e18);
     } else {
       a.vehicle = n.String("vehicle");
+      known(n, "vehicle", a.vehicle);
     }
     if (a.kind == "event" || a.kind == "no_event") a.match = n.String("match");
     if (a.kind == "range_below") {
       a.other = n.String("other");
+      known(n, "other", a.other);
       a.value = n.Double("value", 0.0, 1e7);
     }
     if (a.kind == "sensor_within") {

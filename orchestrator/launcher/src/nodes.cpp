@@ -3,6 +3,7 @@
 #include "shoal/launcher/component_nodes.hpp"
 #include "shoal/launcher/mission_log.hpp"
 #include "shoal/runtime/test_node.hpp"
+#include "shoal/vehicle/vehicle_spec.hpp"
 
 namespace shoal::launcher {
 namespace {
@@ -29,7 +30,9 @@ std::vector<SectionValidator>& SectionValidators() {
   static std::vector<SectionValidator> validators{
       ValidateVehicles,
       [](const runtime::Scenario& s) {
-        if (auto a = s.root.OptionalChild("assertions")) ParseAssertions(*a);
+        std::vector<std::string> names;
+        for (const auto& v : vehicle::ParseVehicles(s)) names.push_back(v.name);
+        if (auto a = s.root.OptionalChild("assertions")) ParseAssertions(*a, &names);
       }};
   return validators;
 }

@@ -45,7 +45,11 @@ struct AssertionSpec {
   std::string stat;         // acoustic_stat: which counter; sensor_within: which STATE field
 };
 
-std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list);
+// Throws ConfigError naming file, line, key and reason. With `vehicles`, a
+// `vehicle` or `other` not among them is an error too (a typo would
+// otherwise only show as a failed assertion after the whole run).
+std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list,
+                                           const std::vector<std::string>* vehicles = nullptr);
 AssertionResult Evaluate(const AssertionSpec& a, const RunLog& log);
 
 // Summary contributor: vehicles' final states, mission timeline, acoustic statistics, assertions.
