@@ -130,7 +130,20 @@ void EnvironmentNode::HandlePointCloudRequest(const shoal::env_pointcloud_reques
   m.requester = r.sender;
   m.request_id = r.request_id;
   FillPointCloud(grid_, r.variable, DataTime_s(r.utime), r.max_points, &m);
-  bus_.Publish(kPointCloudChannel, m);
+  std::vector<shoal::env_pointcloud_t> pages = PointCloudPages(m);
+  if (r.page >= static_cast<std::int32_t>(pages.size())) {  // a page that does not exist: say so, on one page
+    m.error = "page " + std::to_string(r.page) + " does not exist: the cloud has " + std::to_string(pages.size()) +
+              " pages";
+    m.lat_deg.clear();
+    m.lon_deg.clear();
+    m.depth_m.clear();
+    m.value.clear();
+    m.num_points = 0;
+    pages = PointCloudPages(m);
+  }
+  for (const auto& p : pages) {
+    if (r.page < 0 || p.page == r.page || !m.error.empty()) bus_.Publish(kPointCloudChannel, p);
+  }
   ++stats_.point_clouds;
 }
 

@@ -1,6 +1,8 @@
 #include "shoal/environment/protocol.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "shoal/environment/error.hpp"
 
@@ -117,6 +119,85 @@ void FillPointCloud(const Grid& grid, const std::string& variable, double t_s, i
     }
   }
   msg->num_points = static_cast<std::int32_t>(msg->value.size());
+  msg->total_points = msg->num_points;
+}
+
+std::vector<shoal::env_pointcloud_t> PointCloudPages(const shoal::env_pointcloud_t& whole, int page_points) {
+  const std::size_t per = static_cast<std::size_t>(std::max(page_points, 1));
+  const std::size_t n = whole.value.size();
+  const std::size_t pages = std::max<std::size_t>(1, (n + per - 1) / per);
+  std::vector<shoal::env_pointcloud_t> out;
+  out.reserve(pages);
+  for (std::size_t k = 0; k < pages; ++k) {
+    shoal::env_pointcloud_t p = whole;  // envelope and metadata
+    const std::size_t lo = k * per, hi = std::min(n, lo + per);
+    const auto cut = [lo, hi](const auto& v) { return std::decay_t<decltype(v)>(v.begin() + static_cast<long>(lo), v.begin() + static_cast<long>(hi)); };
+    p.lat_deg = cut(whole.lat_deg);
+    p.lon_deg = cut(whole.lon_deg);
+    p.depth_m = cut(whole.depth_m);
+    p.value = cut(whole.value);
+    p.page = static_cast<std::int32_t>(k);
+    p.num_pages = static_cast<std::int32_t>(pages);
+    p.total_points = static_cast<std::int32_t>(n);
+    p.first_point = static_cast<std::int32_t>(lo);
+    p.num_points = static_cast<std::int32_t>(hi - lo);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+bool PointCloudAssembler::Add(const shoal::env_pointcloud_t& page) {
+  const auto n = static_cast<std::size_t>(page.num_points);
+  if (page.request_id != request_id_ || page.num_pages < 1 || page.page < 0 || page.page >= page.num_pages ||
+      page.num_points < 0 || page.lat_deg.size() != n || page.lon_deg.size() != n || page.depth_m.size() != n ||
+      page.value.size() != n || page.first_point < 0 ||
+      static_cast<std::int64_t>(page.first_point) + page.num_points > page.total_points) {
+    return false;
+  }
+  if (pages_.empty()) {
+    pages_.resize(static_cast<std::size_t>(page.num_pages));
+    have_.assign(pages_.size(), false);
+    total_points_ = page.total_points;
+  } else if (static_cast<std::size_t>(page.num_pages) != pages_.size() || page.total_points != total_points_) {
+    return false;
+  }
+  const auto k = static_cast<std::size_t>(page.page);
+  if (!have_[k]) {
+    pages_[k] = page;
+    have_[k] = true;
+    ++received_;
+  }
+  return true;
+}
+
+std::vector<int> PointCloudAssembler::Missing() const {
+  if (pages_.empty()) return {-1};
+  std::vector<int> out;
+  for (std::size_t k = 0; k < have_.size(); ++k) {
+    if (!have_[k]) out.push_back(static_cast<int>(k));
+  }
+  return out;
+}
+
+shoal::env_pointcloud_t PointCloudAssembler::Cloud() const {
+  if (!complete()) throw EnvironmentError("point cloud: Cloud() before every page arrived");
+  shoal::env_pointcloud_t whole = pages_.front();
+  whole.lat_deg.clear();
+  whole.lon_deg.clear();
+  whole.depth_m.clear();
+  whole.value.clear();
+  for (const auto& p : pages_) {
+    whole.lat_deg.insert(whole.lat_deg.end(), p.lat_deg.begin(), p.lat_deg.end());
+    whole.lon_deg.insert(whole.lon_deg.end(), p.lon_deg.begin(), p.lon_deg.end());
+    whole.depth_m.insert(whole.depth_m.end(), p.depth_m.begin(), p.depth_m.end());
+    whole.value.insert(whole.value.end(), p.value.begin(), p.value.end());
+  }
+  whole.page = 0;
+  whole.num_pages = 1;
+  whole.first_point = 0;
+  whole.num_points = static_cast<std::int32_t>(whole.value.size());
+  whole.total_points = whole.num_points;
+  return whole;
 }
 
 }  // namespace shoal::environment

@@ -3,6 +3,8 @@
 // names bad input, the client interpolates locally and re-requests lost answers.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <sys/wait.h>
 
 #include <cmath>
@@ -282,15 +284,19 @@ TEST(EnvServer, PointCloudOnRequestHoldsEveryGridPointWithData) {
   runtime::Bus bus(Memq());
   const std::string path = test::kMonterey;
   EnvironmentNode server(bus, ScenarioWith("cloud", path, 36.807, -121.824), "run-a");
-  std::vector<shoal::env_pointcloud_t> got;
+  std::map<std::int64_t, PointCloudAssembler> clouds;
+  std::size_t pages = 0;
   bus.Subscribe<shoal::env_pointcloud_t>(kPointCloudChannel, [&](const shoal::env_pointcloud_t& m, const std::string&) {
-    got.push_back(m);
+    ++pages;
+    EXPECT_LE(m.num_points, kPointCloudPagePoints);
+    EXPECT_TRUE(clouds.try_emplace(m.request_id, m.request_id).first->second.Add(m)) << m.request_id << " " << m.page;
   });
   shoal::env_pointcloud_request_t r{};
   r.run_id = "run-a";
   r.sender = "viewer";
   r.request_id = 3;
   r.variable = "sea_water_temperature";
+  r.page = -1;
   bus.Publish(kPointCloudRequestChannel, r);
   r.request_id = 4;
   r.variable = "no_such_thing";
@@ -299,28 +305,98 @@ TEST(EnvServer, PointCloudOnRequestHoldsEveryGridPointWithData) {
   r.variable = "sea_water_salinity";
   r.max_points = 1000;
   bus.Publish(kPointCloudRequestChannel, r);
-  Pump(bus, [&] { return got.size() == 3; });
-  ASSERT_EQ(got.size(), 3u);
+  auto all_complete = [&] {
+    if (clouds.size() != 3) return false;
+    for (const auto& [id, c] : clouds) {
+      if (!c.complete()) return false;
+    }
+    return true;
+  };
+  Pump(bus, all_complete);
+  ASSERT_TRUE(all_complete());
   const Grid& g = server.grid();
   const int var = g.Find("sea_water_temperature");
   std::size_t valid = 0;
   for (std::size_t i = 0; i < g.num_points(); ++i) valid += !std::isnan(g.data()[i * g.num_variables() + var]);
-  const auto& t = got[0];
+  const auto t = clouds.at(3).Cloud();
   EXPECT_EQ(t.request_id, 3);
   EXPECT_EQ(t.requester, "viewer");
   EXPECT_EQ(t.units, "degC");
   EXPECT_EQ(t.stride[0], 1);
   ASSERT_EQ(static_cast<std::size_t>(t.num_points), valid);
   EXPECT_LT(valid, g.num_points());  // the NaN (land, seabed) points are left out
+  EXPECT_EQ(pages, (valid + kPointCloudPagePoints - 1) / kPointCloudPagePoints + 2);  // + one page each for 4, 5
   for (std::size_t i = 0; i < valid; i += 97) {
     const Position p{t.lat_deg[i], t.lon_deg[i], t.depth_m[i]};
     EXPECT_EQ(t.value[i], static_cast<float>(Interpolate(g, p, 0.0, var)));
   }
-  EXPECT_EQ(got[1].num_points, 0);
-  EXPECT_NE(got[1].error.find("no_such_thing"), std::string::npos);
-  EXPECT_LE(got[2].num_points, 1000);
-  EXPECT_GT(got[2].num_points, 0);
-  EXPECT_EQ(got[2].stride[1], 3);  // 36 x 36 x 16: stride 2 gives 18 x 18 x 8 = 2592 > 1000, 3 gives 12 x 12 x 6 = 864
+  const auto unknown = clouds.at(4).Cloud();
+  EXPECT_EQ(unknown.num_points, 0);
+  EXPECT_NE(unknown.error.find("no_such_thing"), std::string::npos);
+  const auto few = clouds.at(5).Cloud();
+  EXPECT_LE(few.num_points, 1000);
+  EXPECT_GT(few.num_points, 0);
+  EXPECT_EQ(few.stride[1], 3);  // 36 x 36 x 16: stride 2 gives 18 x 18 x 8 = 2592 > 1000, 3 gives 12 x 12 x 6 = 864
+}
+
+// Over udpm a lost datagram loses one page: the viewer asks for the missing
+// pages by number and ends with exactly the cloud a loss-free request gives.
+TEST(EnvServer, LostPointCloudPagesAreAskedForAgainByNumber) {
+  runtime::Bus bus(Memq());
+  EnvironmentNode server(bus, ScenarioWith("cloud", test::kMonterey, 36.807, -121.824), "run-a");
+  PointCloudAssembler lossy(7), clean(8);
+  int dropped = 0;
+  bus.Subscribe<shoal::env_pointcloud_t>(kPointCloudChannel, [&](const shoal::env_pointcloud_t& m, const std::string&) {
+    if (m.request_id == 7 && (m.page == 1 || m.page == 3) && dropped < 2) {
+      ++dropped;  // lost on the way
+      return;
+    }
+    (m.request_id == 7 ? lossy : clean).Add(m);
+  });
+  shoal::env_pointcloud_request_t r{};
+  r.run_id = "run-a";
+  r.sender = "viewer";
+  r.variable = "sea_water_temperature";
+  r.page = -1;
+  r.request_id = 8;
+  bus.Publish(kPointCloudRequestChannel, r);
+  r.request_id = 7;
+  bus.Publish(kPointCloudRequestChannel, r);
+  Pump(bus, [&] { return clean.complete() && lossy.Missing().size() == 2; });
+  ASSERT_EQ(lossy.Missing(), (std::vector<int>{1, 3}));
+  EXPECT_FALSE(lossy.complete());
+  for (const int page : lossy.Missing()) {
+    r.page = page;
+    bus.Publish(kPointCloudRequestChannel, r);
+  }
+  Pump(bus, [&] { return lossy.complete(); });
+  ASSERT_TRUE(lossy.complete());
+  const auto a = lossy.Cloud(), b = clean.Cloud();
+  EXPECT_EQ(a.num_points, b.num_points);
+  EXPECT_EQ(a.lat_deg, b.lat_deg);
+  EXPECT_EQ(a.depth_m, b.depth_m);
+  EXPECT_EQ(a.value, b.value);
+  // A page that does not exist is answered with a reason, not silence.
+  PointCloudAssembler none(9);
+  bus.Subscribe<shoal::env_pointcloud_t>(kPointCloudChannel, [&](const shoal::env_pointcloud_t& m, const std::string&) {
+    if (m.request_id == 9) none.Add(m);
+  });
+  r.request_id = 9;
+  r.page = 999;
+  bus.Publish(kPointCloudRequestChannel, r);
+  Pump(bus, [&] { return none.complete(); });
+  ASSERT_TRUE(none.complete());
+  EXPECT_NE(none.Cloud().error.find("page 999 does not exist"), std::string::npos) << none.Cloud().error;
+  // Pages of another request, or that disagree with those taken, are refused.
+  shoal::env_pointcloud_t other = b;
+  other.request_id = 8;
+  EXPECT_FALSE(PointCloudAssembler(7).Add(other));
+  auto pages = PointCloudPages(b, 100);
+  PointCloudAssembler mixed(8);
+  EXPECT_TRUE(mixed.Add(pages[0]));
+  pages[1].total_points += 1;
+  EXPECT_FALSE(mixed.Add(pages[1]));
+  EXPECT_EQ(mixed.Missing().size(), pages.size() - 1);
 }
 
 TEST(EnvServer, ServesTheBinaryFormatMemoryMapped) {

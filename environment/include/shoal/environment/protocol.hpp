@@ -50,8 +50,41 @@ inline constexpr int kDefaultPointCloudPoints = 100000;
 // (linear between slices, held outside), NaN points left out, each spatial
 // axis decimated by the same stride so that at most max_points remain
 // (<= 0: kDefaultPointCloudPoints). Fills everything but the envelope; an
-// unknown variable gives num_points = 0 and `error`.
+// unknown variable gives num_points = 0 and `error`. The result is the whole
+// cloud as one page (page 0 of 1); PointCloudPages cuts it for the wire.
 void FillPointCloud(const Grid& grid, const std::string& variable, double t_s, int max_points,
                     shoal::env_pointcloud_t* msg);
+
+// Points per page on ENV.POINTCLOUD: 2048 x 28 bytes = 57 kB, one UDP datagram.
+inline constexpr int kPointCloudPagePoints = 2048;
+
+// The pages of a whole cloud (FillPointCloud's), each with the envelope and
+// the metadata of `whole`; always at least one page (an empty or failed
+// cloud is one page with no points).
+std::vector<shoal::env_pointcloud_t> PointCloudPages(const shoal::env_pointcloud_t& whole,
+                                                     int page_points = kPointCloudPagePoints);
+
+// A viewer's side of one point-cloud request: collects its pages in any
+// order, duplicates ignored, and says which are still missing (to ask for
+// again by number), then gives the whole cloud.
+class PointCloudAssembler {
+ public:
+  explicit PointCloudAssembler(std::int64_t request_id) : request_id_(request_id) {}
+  // Takes a page of this request; false (and ignored) for another request's
+  // page or one that disagrees with the pages already taken.
+  bool Add(const shoal::env_pointcloud_t& page);
+  bool complete() const { return !pages_.empty() && received_ == pages_.size(); }
+  // Page numbers not received yet; {-1} (every page) before the first one.
+  std::vector<int> Missing() const;
+  // The whole cloud as one page (page 0 of 1). Precondition: complete().
+  shoal::env_pointcloud_t Cloud() const;
+
+ private:
+  std::int64_t request_id_;
+  std::vector<shoal::env_pointcloud_t> pages_;  // by page number, once the count is known
+  std::vector<bool> have_;
+  std::size_t received_{0};
+  std::int32_t total_points_{0};
+};
 
 }  // namespace shoal::environment
