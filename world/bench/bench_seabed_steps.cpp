@@ -24,6 +24,7 @@
 //                             (the host's jitter, for comparison)
 //   worst_prefetch_us         the once-per-window Prefetch (between windows)
 //   peak_resident_MB          tile memory (bound: 4 tiles = 16 MB)
+//   sync_loads, waits         substeps that read a tile or waited for one (stalls)
 // Modes:
 //   Arg 0: no prefetch, tiles read inside Ensure (what a late tile costs).
 //   Arg 1: Prefetch every 200 ms window, tiles read on the loader thread with
@@ -65,6 +66,7 @@ struct Transit {
   double worst_prefetch_us{0.0};
   std::size_t peak_resident_bytes{0};
   double east_km{0.0};
+  TileCacheStats stats;  // after the run (the start's load excluded)
 };
 
 Transit RunTransit(int mode, const std::string& dir, const vehicle::VehicleParams& params) {
@@ -88,6 +90,7 @@ Transit RunTransit(int mode, const std::string& dir, const vehicle::VehicleParam
   const TileCache::Level& finest = seabed.cache().levels().front();
   // The tiles under the start are loaded before the run (the node does it in its constructor).
   seabed.Ensure(init.p_ned_m.x(), init.p_ned_m.y(), 50.0);
+  const TileCacheStats at_start = seabed.cache().stats();
   const TileCache::Level::Slot* owner = finest.Owner(init.p_ned_m.x(), init.p_ned_m.y());
   for (int k = 0; k < n_steps; ++k) {
     const auto t = sim.truth();
@@ -116,7 +119,9 @@ Transit RunTransit(int mode, const std::string& dir, const vehicle::VehicleParam
     out.us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     out.change.push_back(k < change_until ? 1 : 0);
   }
-  out.peak_resident_bytes = seabed.cache().stats().peak_resident_bytes;
+  out.stats = seabed.cache().stats();
+  out.stats.sync_loads -= at_start.sync_loads;
+  out.peak_resident_bytes = out.stats.peak_resident_bytes;
   out.east_km = sim.truth().p_ned_m.y() / 1e3;
   return out;
 }
@@ -140,6 +145,7 @@ void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
   std::vector<char> change(n, 0);
   double raw_change = 0.0, raw_far = 0.0, worst_prefetch = 0.0;
   std::size_t peak = 0;
+  std::uint64_t sync_loads = 0, waits = 0, ahead = 0;
   for (const Transit& t : runs) {
     for (std::size_t k = 0; k < n; ++k) {
       intrinsic[k] = std::min(intrinsic[k], t.us[k]);
@@ -147,6 +153,9 @@ void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
     }
     worst_prefetch = std::max(worst_prefetch, t.worst_prefetch_us);
     peak = std::max(peak, t.peak_resident_bytes);
+    sync_loads += t.stats.sync_loads;
+    waits += t.stats.waits_on_inflight;
+    ahead += t.stats.background_loads;
   }
   for (const Transit& t : runs) {
     for (std::size_t k = 0; k < n; ++k) (change[k] ? raw_change : raw_far) = std::max(change[k] ? raw_change : raw_far, t.us[k]);
@@ -169,6 +178,11 @@ void BM_VehicleStepsDuringTileChanges(benchmark::State& state) {
   state.counters["raw_worst_far_step_us"] = raw_far;
   state.counters["worst_prefetch_us"] = worst_prefetch;
   state.counters["peak_resident_MB"] = static_cast<double>(peak) / 1e6;
+  // Stalls: a substep that read a tile itself (sync_loads) or waited for a
+  // read under way (waits); loads_ahead came through Prefetch. Sums over the repeats.
+  state.counters["sync_loads"] = static_cast<double>(sync_loads);
+  state.counters["waits"] = static_cast<double>(waits);
+  state.counters["loads_ahead"] = static_cast<double>(ahead);
   state.counters["east_km"] = runs.front().east_km;
 }
 BENCHMARK(BM_VehicleStepsDuringTileChanges)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
