@@ -30,18 +30,28 @@ namespace {
 // page-aligned so tiles can be read with O_DIRECT (see Tile::Read).
 constexpr std::size_t kPoolBuffers = 8;
 constexpr std::size_t kDirectAlign = 4096;  // O_DIRECT: buffer, offset and length in whole blocks
-std::mutex g_pool_mu;
-std::vector<std::pair<unsigned char*, std::size_t>> g_pool;
+
+// Never destroyed: a Tile held by a static object may be released after
+// static destruction began, and the kept buffers stay reachable to the end.
+struct BufferPool {
+  std::mutex mu;
+  std::vector<std::pair<unsigned char*, std::size_t>> free;  // (data, capacity)
+};
+BufferPool& Pool() {
+  static BufferPool* pool = new BufferPool;
+  return *pool;
+}
 
 std::size_t RoundUp(std::size_t n) { return (n + kDirectAlign - 1) / kDirectAlign * kDirectAlign; }
 
 std::pair<unsigned char*, std::size_t> TakeBuffer(std::size_t size) {
   {
-    std::lock_guard<std::mutex> lk(g_pool_mu);
-    for (auto it = g_pool.begin(); it != g_pool.end(); ++it) {
+    BufferPool& pool = Pool();
+    std::lock_guard<std::mutex> lk(pool.mu);
+    for (auto it = pool.free.begin(); it != pool.free.end(); ++it) {
       if (it->second >= size) {
         const auto b = *it;
-        g_pool.erase(it);
+        pool.free.erase(it);
         return b;
       }
     }
@@ -56,9 +66,10 @@ std::pair<unsigned char*, std::size_t> TakeBuffer(std::size_t size) {
 void GiveBuffer(unsigned char* data, std::size_t capacity) {
   if (data == nullptr) return;
   {
-    std::lock_guard<std::mutex> lk(g_pool_mu);
-    if (g_pool.size() < kPoolBuffers) {
-      g_pool.emplace_back(data, capacity);
+    BufferPool& pool = Pool();
+    std::lock_guard<std::mutex> lk(pool.mu);
+    if (pool.free.size() < kPoolBuffers) {
+      pool.free.emplace_back(data, capacity);
       return;
     }
   }

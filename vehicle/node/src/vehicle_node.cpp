@@ -294,13 +294,15 @@ bool VehicleNode::StageCommand() {
   }
   commands_.Satisfied();
   command_msg_ = *c;
+  // DropBefore frees the inbox entry `c` points at: read the copy from here on.
   commands_.DropBefore(window_.t0_utime + 1);
-  cmd_.prop_omega_radps = c->prop_omega_radps;
-  cmd_.rudder_rad = c->rudder_rad;
-  cmd_.elevator_rad = c->elevator_rad;
-  cmd_.mass_position_m = c->mass_position_m;
-  cmd_.vbs_volume_m3 = c->vbs_volume_m3;
-  cmd_.drop_weight_released = cmd_.drop_weight_released || c->drop_weight != 0;
+  const shoal::vehicle_command_t& cmd = command_msg_;
+  cmd_.prop_omega_radps = cmd.prop_omega_radps;
+  cmd_.rudder_rad = cmd.rudder_rad;
+  cmd_.elevator_rad = cmd.elevator_rad;
+  cmd_.mass_position_m = cmd.mass_position_m;
+  cmd_.vbs_volume_m3 = cmd.vbs_volume_m3;
+  cmd_.drop_weight_released = cmd_.drop_weight_released || cmd.drop_weight != 0;
   substep_t_ = window_.t0_utime;
   participant_.SetWaitingOn("");
   stage_ = Stage::kIntegrate;
