@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-set(SHOAL_SANITIZE "" CACHE STRING "Sanitizer build: address | undefined | (empty)")
+set(SHOAL_SANITIZE "" CACHE STRING "Sanitizer build: address | undefined | thread | (empty)")
 set(SHOAL_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder (reference data)")
 
 include(cmake/ShoalDeps.cmake)
