@@ -131,7 +131,8 @@ void EnvironmentNode::HandlePointCloudRequest(const shoal::env_pointcloud_reques
   m.request_id = r.request_id;
   FillPointCloud(grid_, r.variable, DataTime_s(r.utime), r.max_points, &m);
   std::vector<shoal::env_pointcloud_t> pages = PointCloudPages(m);
-  if (r.page >= static_cast<std::int32_t>(pages.size())) {  // a page that does not exist: say so, on one page
+  if (r.single_page && (r.page < 0 || r.page >= static_cast<std::int32_t>(pages.size()))) {
+    // A page that does not exist: say so, on one page.
     m.error = "page " + std::to_string(r.page) + " does not exist: the cloud has " + std::to_string(pages.size()) +
               " pages";
     m.lat_deg.clear();
@@ -142,7 +143,7 @@ void EnvironmentNode::HandlePointCloudRequest(const shoal::env_pointcloud_reques
     pages = PointCloudPages(m);
   }
   for (const auto& p : pages) {
-    if (r.page < 0 || p.page == r.page || !m.error.empty()) bus_.Publish(kPointCloudChannel, p);
+    if (!r.single_page || p.page == r.page || !m.error.empty()) bus_.Publish(kPointCloudChannel, p);
   }
   ++stats_.point_clouds;
 }

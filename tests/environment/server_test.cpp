@@ -295,8 +295,7 @@ TEST(EnvServer, PointCloudOnRequestHoldsEveryGridPointWithData) {
   r.run_id = "run-a";
   r.sender = "viewer";
   r.request_id = 3;
-  r.variable = "sea_water_temperature";
-  r.page = -1;
+  r.variable = "sea_water_temperature";  // single_page false (the default): every page
   bus.Publish(kPointCloudRequestChannel, r);
   r.request_id = 4;
   r.variable = "no_such_thing";
@@ -357,7 +356,6 @@ TEST(EnvServer, LostPointCloudPagesAreAskedForAgainByNumber) {
   r.run_id = "run-a";
   r.sender = "viewer";
   r.variable = "sea_water_temperature";
-  r.page = -1;
   r.request_id = 8;
   bus.Publish(kPointCloudRequestChannel, r);
   r.request_id = 7;
@@ -365,6 +363,7 @@ TEST(EnvServer, LostPointCloudPagesAreAskedForAgainByNumber) {
   Pump(bus, [&] { return clean.complete() && lossy.Missing().size() == 2; });
   ASSERT_EQ(lossy.Missing(), (std::vector<int>{1, 3}));
   EXPECT_FALSE(lossy.complete());
+  r.single_page = true;
   for (const int page : lossy.Missing()) {
     r.page = page;
     bus.Publish(kPointCloudRequestChannel, r);
