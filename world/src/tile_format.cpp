@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -76,12 +77,15 @@ void GiveBuffer(unsigned char* data, std::size_t capacity) {
   std::free(data);
 }
 
-// Reads [0, size) of `fd` into `buf` (capacity >= RoundUp(size)); false on a
-// short read or an error (errno set).
-bool ReadAll(int fd, unsigned char* buf, std::size_t size, std::size_t* done) {
+// Reads [0, size) of `fd` into `buf` (capacity >= RoundUp(size), a whole
+// number of blocks as O_DIRECT wants; never written past capacity, even if
+// the file grew since its size was taken); false on a short read or an
+// error (errno set).
+bool ReadAll(int fd, unsigned char* buf, std::size_t size, std::size_t capacity, std::size_t* done) {
   *done = 0;
   while (*done < size) {
-    const ssize_t n = ::pread(fd, buf + *done, RoundUp(size - *done), static_cast<off_t>(*done));
+    const std::size_t want = std::min(RoundUp(size - *done), capacity - *done);
+    const ssize_t n = ::pread(fd, buf + *done, want, static_cast<off_t>(*done));
     if (n <= 0) return false;
     *done += static_cast<std::size_t>(n);
   }
@@ -118,11 +122,11 @@ std::unique_ptr<Tile> Tile::Read(const std::string& path) {
   }
   const auto [buf, capacity] = TakeBuffer(RoundUp(size));
   std::size_t done = 0;
-  bool ok = ReadAll(fd, buf, size, &done);
+  bool ok = ReadAll(fd, buf, size, capacity, &done);
   if (!ok && done == 0 && errno == EINVAL) {  // O_DIRECT refused at read time: buffered
     ::close(fd);
     fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    ok = fd >= 0 && ReadAll(fd, buf, size, &done);
+    ok = fd >= 0 && ReadAll(fd, buf, size, capacity, &done);
   }
   if (fd >= 0) ::close(fd);
   if (!ok) {
