@@ -1,5 +1,8 @@
 #include "shoal/world/tile_cache.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -295,6 +298,7 @@ void TileCache::Prefetch(double north_m, double east_m, double v_north_mps, doub
       if (params_.background_loading) {
         queue_.push_back(k);
         queued_or_running_.insert(k);
+        ++stats_.queued;
         inflight_bytes_ += b;
       } else {
         inline_loads.push_back(k);
@@ -313,6 +317,10 @@ void TileCache::Prefetch(double north_m, double east_m, double v_north_mps, doub
 }
 
 void TileCache::Worker() {
+  // The loader only waits on the disk and moves pointers: run it at idle
+  // priority so its wake-ups never preempt a physics thread on a busy core.
+  sched_param idle{};
+  (void)pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
   for (;;) {
     TileKey k;
     std::vector<std::unique_ptr<Tile>> trash;
@@ -348,6 +356,10 @@ void TileCache::Worker() {
 TileCacheStats TileCache::stats() const {
   TileCacheStats s = stats_;
   s.resident_tiles = resident_.size();
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    s.inflight = queued_or_running_.size() + done_.size();  // done_: read, not adopted yet
+  }
   return s;
 }
 

@@ -75,12 +75,13 @@ VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, c
   } else if (!scenario.world.bathymetry.empty()) {
     auto source = std::make_shared<world::FileTileSource>(scenario.Resolve(scenario.world.bathymetry));
     world::TileCacheParams cp;
-    // Prefetch hands the tiles ahead to the loader thread, which reads them
-    // with O_DIRECT (Tile::Read): the disk writes them into memory while the
-    // physics runs, so no substep waits on disk and none loses its caches to
-    // a copy (world/bench/bench_seabed_steps.cpp: Arg 1 keeps every substep
-    // during tile changes within 1.5x the median; reading inline at window
-    // starts, Arg 2, costs the next substep 3x). Results do not depend on it.
+    // Prefetch hands the tiles ahead to the loader thread (idle priority),
+    // which reads them with O_DIRECT (Tile::Read): the disk writes them into
+    // memory while the physics runs, so no substep waits on disk and none
+    // loses its caches to a copy (world/bench/bench_seabed_steps.cpp: Arg 1
+    // keeps substeps during tile changes within 1.3-1.7x the median; reading
+    // inline at window starts, Arg 2, costs the next substep 2-3x). Results
+    // do not depend on it.
     cp.background_loading = true;
     tiled_seabed_ = std::make_unique<world::TiledSeabed>(source->ReadIndex(), source, frame_.origin(), cp);
     seabed_ = tiled_seabed_.get();

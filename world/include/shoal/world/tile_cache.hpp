@@ -64,6 +64,8 @@ struct TileCacheParams {
 struct TileCacheStats {
   std::uint64_t sync_loads{0};        // loaded inside Ensure (a caller waited on the source)
   std::uint64_t background_loads{0};  // loaded ahead by Prefetch
+  std::uint64_t queued{0};            // handed to the loader thread by Prefetch
+  std::size_t inflight{0};            // queued or being read on the loader thread now
   std::uint64_t waits_on_inflight{0}; // Ensure waited for a background load already running
   std::uint64_t evictions{0};
   std::uint64_t offered{0};           // tiles installed through Offer (asynchronous source)
