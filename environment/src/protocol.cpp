@@ -86,6 +86,10 @@ void FillPointCloud(const Grid& grid, const std::string& variable, double t_s, i
   msg->depth_m.clear();
   msg->value.clear();
   msg->num_points = 0;
+  msg->total_points = 0;
+  msg->page = 0;  // the whole cloud is one page until PointCloudPages cuts it
+  msg->num_pages = 1;
+  msg->first_point = 0;
   msg->error.clear();
   const int var = grid.Find(variable);
   if (var < 0) {
@@ -148,10 +152,11 @@ std::vector<shoal::env_pointcloud_t> PointCloudPages(const shoal::env_pointcloud
 
 bool PointCloudAssembler::Add(const shoal::env_pointcloud_t& page) {
   const auto n = static_cast<std::size_t>(page.num_points);
-  if (page.request_id != request_id_ || page.num_pages < 1 || page.page < 0 || page.page >= page.num_pages ||
+  if (page.request_id != request_id_ || (!requester_.empty() && page.requester != requester_) || page.num_pages < 1 || page.page < 0 || page.page >= page.num_pages ||
       page.num_points < 0 || page.lat_deg.size() != n || page.lon_deg.size() != n || page.depth_m.size() != n ||
       page.value.size() != n || page.first_point < 0 ||
-      static_cast<std::int64_t>(page.first_point) + page.num_points > page.total_points) {
+      static_cast<std::int64_t>(page.first_point) + page.num_points > page.total_points ||
+      (page.page > 0 && page.first_point == 0)) {
     return false;
   }
   if (pages_.empty()) {

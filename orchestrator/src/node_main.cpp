@@ -60,8 +60,8 @@ std::vector<int> Args::GetIntList(const std::string& name, const std::string& fa
       used = 0;
     }
     if (used == 0 || used != item.size() || v < lo || v > hi) {
-      throw std::invalid_argument("--" + name + ": '" + item + "' is not an integer in [" + std::to_string(lo) + ", " +
-                                  std::to_string(hi) + "] (want a list like 1,2,4)");
+      throw std::invalid_argument("--" + name + ": '" + item + "': want an integer in [" + std::to_string(lo) + ", " +
+                                  std::to_string(hi) + "] (a list like 1,2,4)");
     }
     out.push_back(static_cast<int>(v));
   }

@@ -59,7 +59,8 @@ TEST(Navigation, GpsFixResetsThePosition) {
   // A fix reported by the vehicle's GPS (LocalFrame::LatLonOf of its flat
   // horizontal position) lands exactly there, also 20 km out, where the
   // tangent-plane projection of the surface point (ToNed) is off by
-  // ~d^3/R^2 ~ 0.2 mm horizontally (the 1e-6 m tolerance: geodesy round trip).
+  // ~d^3/(2 R^2) ~ 0.1 m horizontally (0.1 mm at 2 km). The 1e-6 m
+  // tolerance: the geodesy's round trip.
   const Eigen::Vector2d far(12000.0, -16000.0);
   Input north = test::StateAt(1.4, 0.2);
   north.gps_valid = true;
@@ -68,7 +69,7 @@ TEST(Navigation, GpsFixResetsThePosition) {
   north.gps_lon_deg = g.lon_deg;
   dr.Update(north);
   EXPECT_NEAR((dr.estimate().p_ne_m - far).norm(), 0.0, 1e-6);
-  EXPECT_GT((dr.frame().ToNed(g).head<2>() - far).norm(), 1e-5);  // what ToNed would have given
+  EXPECT_GT((dr.frame().ToNed(g).head<2>() - far).norm(), 0.05);  // what ToNed gave: ~0.098 m
 }
 
 TEST(Navigation, RepeatedStampDoesNotAdvance) {

@@ -390,6 +390,8 @@ TEST(EnvServer, LostPointCloudPagesAreAskedForAgainByNumber) {
   shoal::env_pointcloud_t other = b;
   other.request_id = 8;
   EXPECT_FALSE(PointCloudAssembler(7).Add(other));
+  EXPECT_FALSE(PointCloudAssembler(8, "another_viewer").Add(other));  // same id, someone else's request
+  EXPECT_TRUE(PointCloudAssembler(8, "viewer").Add(other));
   auto pages = PointCloudPages(b, 100);
   PointCloudAssembler mixed(8);
   EXPECT_TRUE(mixed.Add(pages[0]));

@@ -124,10 +124,10 @@ TEST(ShoalCli, BadFlagsAndFilesOfTheOtherCommandsAreUsageErrors) {
   EXPECT_NE(r.output.find("not_a_log.lcm: not an LCM log"), std::string::npos) << r.output;
   r = testing::RunCmd(testing::ShoalBin() + " bench sync --participants 1,x");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--participants: 'x' is not an integer"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--participants: 'x': want an integer"), std::string::npos) << r.output;
   r = testing::RunCmd(testing::ShoalBin() + " bench mission --fleet 0");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--fleet: '0' is not an integer in [1, 64]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--fleet: '0': want an integer in [1, 64]"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("hotbunk"), std::string::npos) << "nothing runs before the flags are checked";
 }
 

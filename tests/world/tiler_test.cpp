@@ -331,7 +331,8 @@ TEST(TileFormat, TruncatedTileIsRejected) {
 // Tile::Read (O_DIRECT into recycled page-aligned buffers, what the vehicle
 // cache uses) must give the bytes Tile::Map gives: for files whose size is not
 // a multiple of the 4 KiB block, after buffers of other sizes were recycled,
-// and on tmpfs, which refuses O_DIRECT (buffered fallback).
+// and on tmpfs (which refuses O_DIRECT on older kernels: the buffered
+// fallback; recent kernels accept it there too).
 TEST(TileFormat, ReadGivesTheSameNodesAsMapAcrossRecycledBuffersAndFileSystems) {
   std::vector<std::string> dirs = {TempDir("fmt_read")};
   if (std::filesystem::is_directory("/dev/shm")) {

@@ -77,15 +77,15 @@ void GiveBuffer(unsigned char* data, std::size_t capacity) {
   std::free(data);
 }
 
-// Reads [0, size) of `fd` into `buf` (capacity >= RoundUp(size), a whole
-// number of blocks as O_DIRECT wants; never written past capacity, even if
-// the file grew since its size was taken); false on a short read or an
-// error (errno set).
+// Reads [*done, size) of `fd` into `buf` (capacity >= RoundUp(size), a
+// whole number of blocks as O_DIRECT wants; never written past capacity,
+// even if the file grew since its size was taken), advancing *done; false
+// on a short read (errno 0) or an error (errno set).
 bool ReadAll(int fd, unsigned char* buf, std::size_t size, std::size_t capacity, std::size_t* done) {
-  *done = 0;
   while (*done < size) {
     const std::size_t want = std::min(RoundUp(size - *done), capacity - *done);
     const ssize_t n = ::pread(fd, buf + *done, want, static_cast<off_t>(*done));
+    if (n == 0) errno = 0;
     if (n <= 0) return false;
     *done += static_cast<std::size_t>(n);
   }
@@ -107,36 +107,37 @@ Tile::~Tile() {
 // on this kind of VM, against a 2.5 us substep.) File systems without
 // O_DIRECT (tmpfs) fall back to a buffered read.
 std::unique_ptr<Tile> Tile::Read(const std::string& path) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_DIRECT);
-  if (fd < 0 && errno == EINVAL) fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw TileFormatError(path + ": cannot open tile: " + std::strerror(errno));
+  struct Fd {  // closed on every way out
+    int fd{-1};
+    ~Fd() {
+      if (fd >= 0) ::close(fd);
+    }
+  } f;
+  f.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_DIRECT);
+  if (f.fd < 0 && errno == EINVAL) f.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (f.fd < 0) throw TileFormatError(path + ": cannot open tile: " + std::strerror(errno));
   struct stat st {};
-  if (fstat(fd, &st) != 0) {
-    ::close(fd);
-    throw TileFormatError(path + ": cannot stat tile");
-  }
+  if (fstat(f.fd, &st) != 0) throw TileFormatError(path + ": cannot stat tile: " + std::strerror(errno));
   const auto size = static_cast<std::size_t>(st.st_size);
   if (size < sizeof(TileHeader)) {
-    ::close(fd);
     throw TileFormatError(path + ": " + std::to_string(size) + " bytes, shorter than a tile header");
   }
+  std::unique_ptr<Tile> t(new Tile());  // owns the buffer from here: returned to the pool on any error
   const auto [buf, capacity] = TakeBuffer(RoundUp(size));
-  std::size_t done = 0;
-  bool ok = ReadAll(fd, buf, size, capacity, &done);
-  if (!ok && done == 0 && errno == EINVAL) {  // O_DIRECT refused at read time: buffered
-    ::close(fd);
-    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    ok = fd >= 0 && ReadAll(fd, buf, size, capacity, &done);
-  }
-  if (fd >= 0) ::close(fd);
-  if (!ok) {
-    GiveBuffer(buf, capacity);
-    throw TileFormatError(path + ": read failed after " + std::to_string(done) + " of " + std::to_string(size) +
-                          " bytes");
-  }
-  std::unique_ptr<Tile> t(new Tile());
-  t->name_ = path;
   t->pooled_ = {buf, capacity};
+  std::size_t done = 0;
+  bool ok = ReadAll(f.fd, buf, size, capacity, &done);
+  if (!ok && errno == EINVAL) {  // O_DIRECT refused (here or at an unaligned offset): go on buffered
+    ::close(f.fd);
+    f.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    ok = f.fd >= 0 && ReadAll(f.fd, buf, size, capacity, &done);
+  }
+  if (!ok) {
+    const int e = errno;
+    throw TileFormatError(path + ": read failed after " + std::to_string(done) + " of " + std::to_string(size) +
+                          " bytes" + (e != 0 ? std::string(": ") + std::strerror(e) : std::string()));
+  }
+  t->name_ = path;
   t->size_ = size;
   t->base_ = buf;
   t->Validate();

@@ -16,6 +16,7 @@
 // data's first slice (DataTime_s), the same on both sides.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <shoal/env_cell_t.hpp>
@@ -69,9 +70,12 @@ std::vector<shoal::env_pointcloud_t> PointCloudPages(const shoal::env_pointcloud
 // again by number), then gives the whole cloud.
 class PointCloudAssembler {
  public:
-  explicit PointCloudAssembler(std::int64_t request_id) : request_id_(request_id) {}
+  // `requester`: the sender name the request carried (pages answer every
+  // viewer on one channel); empty = any.
+  explicit PointCloudAssembler(std::int64_t request_id, std::string requester = "")
+      : request_id_(request_id), requester_(std::move(requester)) {}
   // Takes a page of this request; false (and ignored) for another request's
-  // page or one that disagrees with the pages already taken.
+  // or requester's page, or one that disagrees with the pages already taken.
   bool Add(const shoal::env_pointcloud_t& page);
   bool complete() const { return !pages_.empty() && received_ == pages_.size(); }
   // Page numbers not received yet; {-1} (every page) before the first one.
@@ -81,6 +85,7 @@ class PointCloudAssembler {
 
  private:
   std::int64_t request_id_;
+  std::string requester_;
   std::vector<shoal::env_pointcloud_t> pages_;  // by page number, once the count is known
   std::vector<bool> have_;
   std::size_t received_{0};
