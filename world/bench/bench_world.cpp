@@ -69,6 +69,18 @@ void BM_DepthAt(benchmark::State& state) {
 }
 BENCHMARK(BM_DepthAt);
 
+// What the vehicle node pays before every substep: Ensure() of a 50 m disc
+// creeping 4 cm per substep (2 m/s, 20 ms) over resident tiles.
+void BM_EnsureEverySubstep(benchmark::State& state) {
+  TiledSeabed& s = *Shared().seabed;
+  double east = 600.0;
+  for (auto _ : state) {
+    east = east > 1000.0 ? 600.0 : east + 0.04;
+    s.Ensure(500.0, east, 50.0);
+  }
+}
+BENCHMARK(BM_EnsureEverySubstep);
+
 void BM_RayRange_DvlBeam(benchmark::State& state) {
   TiledSeabed& s = *Shared().seabed;
   const double k = std::sin(M_PI / 6) / std::sqrt(2.0), z = std::cos(M_PI / 6);

@@ -120,6 +120,7 @@ std::vector<TileRef> TileCache::Want(double north_m, double east_m, double radiu
   Adopt();
   const std::vector<TileKey> keys = OwnersInDisc(north_m, east_m, radius_m);
   pending_ = std::set<TileKey>(keys.begin(), keys.end());
+  ++generation_;
   std::vector<TileRef> missing;
   for (const TileKey& k : keys) {
     const Level& l = levels_[k.level_slot];
@@ -161,6 +162,7 @@ bool TileCache::Offer(std::unique_ptr<Tile> tile) {
 }
 
 void TileCache::Install(const TileKey& k, std::unique_ptr<Tile> tile) {
+  ++generation_;
   SlotOf(k).tile = tile.get();
   stats_.resident_bytes += tile->bytes();
   stats_.peak_resident_bytes = std::max(stats_.peak_resident_bytes, stats_.resident_bytes);
@@ -168,6 +170,7 @@ void TileCache::Install(const TileKey& k, std::unique_ptr<Tile> tile) {
 }
 
 void TileCache::Evict(const TileKey& k) {
+  ++generation_;
   auto it = resident_.find(k);
   if (it == resident_.end()) return;
   SlotOf(k).tile = nullptr;
@@ -216,6 +219,10 @@ bool TileCache::Covers(double north_m, double east_m, double radius_m) const {
 void TileCache::Ensure(double north_m, double east_m, double radius_m) {
   Adopt();
   const std::vector<TileKey> keys = OwnersInDisc(north_m, east_m, radius_m);
+  // Called before every physics substep: when the disc needs the same owners
+  // as last time and nothing was installed, released or re-planned since,
+  // everything below would find nothing to do.
+  if (generation_ == ensured_generation_ && keys == ensured_keys_) return;
   std::size_t need = 0;
   for (const TileKey& k : keys) need += levels_[k.level_slot].slots[SlotIndex(k)].info->bytes;
   if (need > params_.max_resident_bytes) {
@@ -255,6 +262,8 @@ void TileCache::Ensure(double north_m, double east_m, double radius_m) {
   for (auto it = wanted_.rbegin(); it != wanted_.rend() && stats_.resident_bytes > params_.max_resident_bytes; ++it) {
     if (!required_.count(*it) && !pending_.count(*it)) Evict(*it);
   }
+  ensured_keys_ = keys;
+  ensured_generation_ = generation_;
 }
 
 void TileCache::Prefetch(double north_m, double east_m, double v_north_mps, double v_east_mps, double horizon_s,
@@ -273,6 +282,7 @@ void TileCache::Prefetch(double north_m, double east_m, double v_north_mps, doub
     }
   }
   wanted_ = wanted;
+  ++generation_;
   ReleaseExcept(KeepSet());
   if (!source_) return;  // an asynchronous source: the caller asks for what Want() reports
 

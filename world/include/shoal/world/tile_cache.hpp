@@ -165,6 +165,10 @@ class TileCache {
   std::set<TileKey> required_;           // last Ensure()d disc
   std::set<TileKey> pending_;            // last Want()ed disc
   std::vector<TileKey> wanted_;          // last Prefetch path, nearest first
+  // Ensure's shortcut: bumped by every install, eviction, Want and Prefetch.
+  std::uint64_t generation_{1};
+  std::uint64_t ensured_generation_{0};  // generation_ when Ensure last finished
+  std::vector<TileKey> ensured_keys_;    // the owners it made resident then
   TileCacheStats stats_;
 
   // Loader thread state (guarded by mu_).
