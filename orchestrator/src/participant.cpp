@@ -39,6 +39,9 @@ void Participant::HandleGrant(const shoal::grant_t& g) {
       last_done_.done_repeats = stats_.done_repeats;
       bus_.Publish("SHOAL_DONE", last_done_);
     } else {
+      // Still working: the orchestrator is backing off on us, so a lost
+      // DONE would cost its next, longer timeout. Finish sends it twice.
+      regranted_ = true;
       ++stats_.duplicates_dropped;
     }
     return;
@@ -49,6 +52,7 @@ void Participant::HandleGrant(const shoal::grant_t& g) {
   }
   window_ = Window{g.window, g.t0_utime, g.t1_utime, g.final != 0};
   in_window_ = true;
+  regranted_ = false;
   waiting_on_.clear();
   next_heartbeat_ = WallClock::now() + timing_.heartbeat_every;
   if (on_window_) on_window_(window_);
@@ -68,6 +72,11 @@ void Participant::Finish(std::int64_t next_needed_utime, std::uint64_t state_has
   last_done_.state_hash = static_cast<std::int64_t>(state_hash);
   have_done_ = true;
   SendDone();
+  if (regranted_) {
+    ++stats_.done_repeats;
+    last_done_.done_repeats = stats_.done_repeats;
+    bus_.Publish("SHOAL_DONE", last_done_);
+  }
 }
 
 void Participant::SendDone() {

@@ -58,6 +58,9 @@ void Scheduler::OnDone(const shoal::done_t& d, WallClock::time_point now) {
   if (it == records_.end()) return;
   ParticipantRecord& r = it->second;
   r.last_heard = now;
+  // A participant that re-requested an input during this window was slowed by
+  // a loss: that window's length is recovery, not the round trip.
+  if (d.window == window_ && d.resends_requested > r.resends_requested) window_recovering_ = true;
   r.resends_requested = d.resends_requested;
   r.duplicates_dropped = d.duplicates_dropped;
   r.done_repeats = d.done_repeats;
@@ -73,11 +76,14 @@ void Scheduler::OnDone(const shoal::done_t& d, WallClock::time_point now) {
   r.waiting_on.clear();
   if (--pending_ == 0) {
     // The window's round trip: grant -> last DONE, when that DONE answers the
-    // first grant (Karn: not if the grant was re-sent to its sender). Windows
-    // with a retransmission to someone else still count, or the estimator
-    // would only ever see the windows fast enough to need none, and time out
-    // the slow ones forever.
-    if (r.retries == 0) window_rto_.Sample(std::chrono::duration_cast<std::chrono::microseconds>(now - window_sent_));
+    // first grant (Karn: not if the grant was re-sent to its sender) and no
+    // participant recovered a lost input in it (its length would be the
+    // recovery's). Windows with a retransmission to someone else still
+    // count, or the estimator would only ever see the windows fast enough to
+    // need none, and time out the slow ones forever.
+    if (r.retries == 0 && !window_recovering_) {
+      window_rto_.Sample(std::chrono::duration_cast<std::chrono::microseconds>(now - window_sent_));
+    }
     GrantNext(now);
   }
 }
@@ -146,6 +152,7 @@ void Scheduler::GrantNext(WallClock::time_point now) {
   grant_.t1_utime = t1_;
   grant_.final = t1_ >= params_.duration_utime;
   window_sent_ = now;
+  window_recovering_ = false;
   const auto timeout = window_rto_.Timeout(0);
   for (auto& [name, r] : records_) {
     r.retries = 0;

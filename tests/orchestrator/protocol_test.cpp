@@ -4,6 +4,7 @@
 
 #include <shoal/done_t.hpp>
 #include <shoal/grant_t.hpp>
+#include <shoal/resend_t.hpp>
 #include <shoal/test_value_t.hpp>
 
 #include "shoal/orchestrator/orchestrator.hpp"
@@ -219,6 +220,65 @@ TEST(Protocol, ALostInputIsReRequestedAndResent) {
   EXPECT_TRUE(in.Has(200'000));
   EXPECT_GE(stats.resends_requested, 1);
   EXPECT_GE(out.resent(), 1);
+}
+
+TEST(Protocol, AnItemAskedForBeforeItExistsIsPublishedTwice) {
+  // Rule (runtime/stamped.hpp): the asker is past its timeout and backing
+  // off, so the first copy's loss would cost its next, longer timeout.
+  runtime::Bus bus(Memq());
+  runtime::StreamCache<shoal::test_value_t> out(bus, "TEST.z", "r");
+  int copies = 0;
+  bus.Subscribe<shoal::test_value_t>("TEST.z", [&](const shoal::test_value_t&, const std::string&) { ++copies; });
+  shoal::resend_t ask{};
+  ask.utime = 400'000;
+  ask.run_id = "r";
+  ask.sender = "tester";
+  ask.channel = "TEST.z";
+  bus.Publish(runtime::ResendChannel("TEST.z"), ask);
+  ask.utime = 600'000;
+  ask.run_id = "another-run";  // another run's request: ignored
+  bus.Publish(runtime::ResendChannel("TEST.z"), ask);
+  for (int i = 0; i < 3; ++i) bus.HandleOnce(10);
+  shoal::test_value_t v{};
+  v.run_id = "r";
+  v.utime = 200'000;  // not asked for: once
+  out.Publish(v);
+  v.utime = 400'000;  // asked for: twice
+  out.Publish(v);
+  v.utime = 600'000;
+  out.Publish(v);
+  for (int i = 0; i < 6; ++i) bus.HandleOnce(10);
+  EXPECT_EQ(copies, 1 + 2 + 1);
+  EXPECT_EQ(out.resent(), 1);
+}
+
+TEST(Protocol, ADoneAfterARepeatedGrantIsSentTwice) {
+  // Rule (runtime/participant.cpp): a grant repeated while the node works
+  // means the orchestrator is backing off on it; its DONE goes out twice.
+  runtime::Bus bus(Memq());
+  runtime::Participant part(bus, "a", "test", "r");
+  int windows = 0;
+  part.OnWindow([&](const runtime::Window&) { ++windows; });
+  std::vector<std::int64_t> dones;
+  bus.Subscribe<shoal::done_t>("SHOAL_DONE", [&](const shoal::done_t& d, const std::string&) { dones.push_back(d.window); });
+  shoal::grant_t g{};
+  g.run_id = "r";
+  g.window = 0;
+  g.t0_utime = 0;
+  g.t1_utime = 200'000;
+  bus.Publish("SHOAL_GRANT", g);
+  for (int i = 0; i < 3; ++i) bus.HandleOnce(10);
+  part.Finish(200'000, 1);  // window 0: granted once -> one DONE
+  g.window = 1;
+  g.t0_utime = 200'000;
+  g.t1_utime = 400'000;
+  bus.Publish("SHOAL_GRANT", g);
+  bus.Publish("SHOAL_GRANT", g);  // repeated while working
+  for (int i = 0; i < 3; ++i) bus.HandleOnce(10);
+  part.Finish(400'000, 2);
+  for (int i = 0; i < 3; ++i) bus.HandleOnce(10);
+  EXPECT_EQ(windows, 2);
+  EXPECT_EQ(dones, (std::vector<std::int64_t>{0, 1, 1}));
 }
 
 TEST(Protocol, ASilentParticipantAbortsTheRunNamingIt) {

@@ -177,7 +177,8 @@ TEST(Scheduler, BeforeAnyRoundTripTheGrantIsResentAfterTheInitialTimeout) {
 TEST(Scheduler, RetransmissionFollowsTheMeasuredRoundTripAndBacksOff) {
   // Rule: a lost DONE costs a few round trips, not a fixed 20 ms. After 50
   // windows whose DONE came 100 us after the grant, the timeout is near
-  // 100 us (clamped to the 250 us floor), doubling on every repeat.
+  // 100 us (clamped to the 250 us floor); two repeats at that timeout, then
+  // doubling on every further repeat.
   Scheduler s(Params({"a"}, 1'000'000'000), kT0);
   Start(s, {"a"});
   auto now = kT0;
@@ -190,11 +191,17 @@ TEST(Scheduler, RetransmissionFollowsTheMeasuredRoundTripAndBacksOff) {
   EXPECT_EQ(s.next_deadline(), sent + microseconds(250));
   s.Tick(sent + microseconds(250));
   ASSERT_EQ(Grants(s).size(), 1u);
-  EXPECT_EQ(s.next_deadline(), sent + microseconds(250 + 500));  // backoff: 2x
+  EXPECT_EQ(s.next_deadline(), sent + microseconds(500));  // second repeat: 1x
+  s.Tick(sent + microseconds(500));
+  ASSERT_EQ(Grants(s).size(), 1u);
+  EXPECT_EQ(s.next_deadline(), sent + microseconds(750));  // third: 1x
   s.Tick(sent + microseconds(750));
   ASSERT_EQ(Grants(s).size(), 1u);
-  EXPECT_EQ(s.next_deadline(), sent + microseconds(750 + 1000));  // 4x
-  EXPECT_EQ(s.records().at("a").grant_resends, 2);
+  EXPECT_EQ(s.next_deadline(), sent + microseconds(750 + 500));  // backoff: 2x
+  s.Tick(sent + microseconds(1250));
+  ASSERT_EQ(Grants(s).size(), 1u);
+  EXPECT_EQ(s.next_deadline(), sent + microseconds(1250 + 1000));  // 4x
+  EXPECT_EQ(s.records().at("a").grant_resends, 4);
 }
 
 TEST(Scheduler, AnswersToRetransmittedGrantsAreNotSampled) {
@@ -327,6 +334,25 @@ TEST(Scheduler, AnotherRunsAbortIsIgnored) {
   a.sender = "x";
   s.OnAbort(a, kT0);
   EXPECT_FALSE(s.finished());
+}
+
+TEST(RtoEstimator, ABimodalWaitTimesOutNearItsFastMode) {
+  // A stamped input's wait: 100 us in 70 % of the windows, 1.5 ms (its
+  // producer recovering a loss of its own) in 30 %. RFC 6298 alone would
+  // time out beyond 1.5 ms; twice the median of the recent waits (+50 us
+  // granularity) keeps the timeout at the fast mode: 250 us.
+  runtime::RtoEstimator e;
+  for (int i = 0; i < 200; ++i) e.Sample(microseconds(i % 10 < 7 ? 100 : 1500));
+  EXPECT_GT(e.srtt_us() + 4 * e.rttvar_us(), 1000.0);
+  EXPECT_EQ(e.Timeout(0), microseconds(250));
+  // Everything slows down (a loaded host): the timeout follows.
+  for (int i = 0; i < 64; ++i) e.Sample(microseconds(900));
+  EXPECT_GT(e.Timeout(0), microseconds(900));
+  EXPECT_LT(e.Timeout(0), microseconds(2000));
+  // Two repeats at one timeout, then doubling, capped at max.
+  EXPECT_EQ(e.Timeout(2), e.Timeout(0));
+  EXPECT_NEAR(e.Timeout(3).count(), 2 * e.Timeout(0).count(), 1);  // whole microseconds
+  EXPECT_EQ(e.Timeout(40), e.params().max);
 }
 
 }  // namespace

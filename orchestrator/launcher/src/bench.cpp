@@ -1,12 +1,14 @@
 #include "shoal/launcher/bench.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <ctime>
@@ -37,11 +39,17 @@ using runtime::WallClock;
 namespace {
 const char* kBenchUsage =
     "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|memq|distributed|all]\n"
+    "                        [--hosts H]\n"
     "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--duration-s S] [--lcm-url URL] [--view] [--repeat N]\n"
     "       shoal bench loss [--scenario FILE] [--loss 0,5,20] [--repeat N]\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
     "Distributed mode needs udpm multicast (see `shoal run --help`).\n"
+    "  --hosts H   distributed only, needs root: H network namespaces joined by\n"
+    "              veth pairs to one bridge stand in for H machines on a LAN;\n"
+    "              participant i runs on host i mod H, the orchestrator on host 0,\n"
+    "              TTL 1. Measures the cost of crossing hosts (every \"host\"\n"
+    "              still shares this machine's cores).\n"
     "mission: RTF of a whole scenario (default scenarios/hotbunk.yaml) embedded and\n"
     "distributed, and of a fleet of N circling yo-yo vehicles (distributed).\n"
     "With --lcm-url udpm://G:P?ttl=0 every distributed row is run twice: on\n"
@@ -68,17 +76,60 @@ pid_t SpawnQuiet(const std::vector<std::string>& argv) {
   for (const auto& a : argv) c.push_back(const_cast<char*>(a.c_str()));
   c.push_back(nullptr);
   pid_t pid = -1;
-  if (posix_spawn(&pid, c[0], &fa, nullptr, c.data(), environ) != 0) pid = -1;
+  if (posix_spawnp(&pid, c[0], &fa, nullptr, c.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
 }
+std::string Sh(const std::string& cmd, int* rc = nullptr);
+
 }  // namespace
 
+VethLan::VethLan(int hosts) : prefix_("shoal-lan" + std::to_string(::getpid())) {
+  if (hosts < 1 || hosts > 64) throw std::invalid_argument("--hosts must be 1..64");
+  const std::string br = prefix_ + "-br";
+  int rc = 0;
+  auto run = [&](const std::string& cmd) {
+    const std::string out = Sh(cmd, &rc);
+    if (rc != 0) throw std::runtime_error("cannot build the test LAN (needs root, iproute2): `" + cmd + "`: " + out);
+  };
+  run("ip netns add " + br);
+  made_.push_back(br);
+  run("ip -n " + br + " link add br0 type bridge mcast_snooping 0 && ip -n " + br + " link set br0 up");
+  for (int i = 0; i < hosts; ++i) {
+    const std::string h = Host(i), port = "b" + std::to_string(i);
+    run("ip netns add " + h);
+    made_.push_back(h);
+    run("ip -n " + br + " link add " + port + " type veth peer name eth0 netns " + h);
+    run("ip -n " + br + " link set " + port + " master br0 up");
+    run("ip -n " + h + " link set lo up && ip -n " + h + " addr add 10.213." + std::to_string(i / 250) + "." +
+        std::to_string(i % 250 + 1) + "/16 dev eth0 && ip -n " + h + " link set eth0 up multicast on && ip -n " +
+        h + " route add 224.0.0.0/4 dev eth0");
+  }
+}
+
+VethLan::~VethLan() {
+  for (auto it = made_.rbegin(); it != made_.rend(); ++it) Sh("ip netns delete " + *it);
+}
+
+std::string VethLan::Host(int i) const { return prefix_ + "-h" + std::to_string(i); }
+
+void VethLan::Enter(int i) const {
+  const std::string path = "/run/netns/" + Host(i);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::setns(fd, CLONE_NEWNET) != 0) {
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot enter network namespace " + path + ": " + std::strerror(err));
+  }
+  ::close(fd);
+}
+
 SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::BusConfig& bus_config,
-                       const std::string& bin_dir) {
+                       const std::string& bin_dir, const VethLan* lan, int hosts) {
   runtime::BusConfig bc = bus_config;
   bc.embedded = embedded;
   if (!embedded) bc.memq = false;
+  if (lan) bc.ttl = std::max(bc.ttl, 1);
   runtime::Bus bus(bc);
   const std::string run_id = "bench-sync-" + std::to_string(::getpid()) + "-" + std::to_string(n);
   orchestrator::OrchestratorParams p;
@@ -95,8 +146,14 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
                                                               runtime::ProtocolTiming{}, false));
     }
   } else {
-    for (const auto& name : p.participants) {
-      std::vector<std::string> argv = {bin_dir + "/shoal-testnode", "--run-id", run_id, "--name", name, "--sync-only"};
+    for (int i = 0; i < n; ++i) {
+      const std::string& name = p.participants[static_cast<std::size_t>(i)];
+      std::vector<std::string> argv;
+      if (lan) argv = {"ip", "netns", "exec", lan->Host(i % hosts)};
+      for (const auto& w : {bin_dir + "/shoal-testnode", std::string("--run-id"), run_id, std::string("--name"), name,
+                            std::string("--sync-only")}) {
+        argv.push_back(w);
+      }
       for (const auto& a : runtime::BusFlagArgs(bc)) argv.push_back(a);
       pids.push_back(SpawnQuiet(argv));
     }
@@ -122,6 +179,7 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
   SyncBenchRow r;
   r.mode = embedded ? (bc.memq ? "memq" : "embedded") : "distributed";
   r.participants = n;
+  r.hosts = lan ? hosts : 1;
   r.windows = orch.windows();
   const double wall = orch.wall_s();
   r.windows_per_s = wall > 0 ? static_cast<double>(r.windows) / wall : 0;
@@ -281,7 +339,7 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
 
 // ---- loss ------------------------------------------------------------------
 
-std::string Sh(const std::string& cmd, int* rc = nullptr) {
+std::string Sh(const std::string& cmd, int* rc) {
   std::string out;
   FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
   if (!p) {
@@ -475,8 +533,27 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
   }
   const std::vector<int> ns = a.GetIntList("participants", "1,2,4,8,16", 1, 256);
   const long long windows = a.GetInt("windows", 5000);
-  const std::string mode = a.Get("mode", "all");
+  const int hosts = static_cast<int>(a.GetInt("hosts", 0));
+  const std::string mode = a.Get("mode", hosts > 0 ? "distributed" : "all");
+  if (hosts > 0 && mode != "distributed") {
+    std::cerr << "shoal bench sync: --hosts needs --mode distributed\n";
+    return kExitUsage;
+  }
+  std::unique_ptr<VethLan> lan;
+  if (hosts > 0) {
+    try {
+      lan = std::make_unique<VethLan>(hosts);
+      lan->Enter(0);  // the orchestrator (this process) is on host 0
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "shoal bench sync: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "shoal bench sync: " << e.what() << "\n";
+      return kExitEnvironment;
+    }
+  }
   auto bus = runtime::BusConfigFromArgs(a);
+  if (lan) bus.ttl = std::max(bus.ttl, 1);
   struct Mode {
     bool embedded, memq;
   };
@@ -497,15 +574,17 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
     }
   }
   const unsigned cores = std::thread::hardware_concurrency();
-  std::printf("shoal bench sync: %lld windows per row, %u cores\n", windows, cores);
-  std::printf("%-12s %12s %14s %14s %22s %16s\n", "mode", "participants", "windows/s", "us/window",
+  std::printf("shoal bench sync: %lld windows per row, %u cores", windows, cores);
+  if (lan) std::printf(", %d netns hosts on one veth bridge (all on these cores)", hosts);
+  std::printf("\n%-12s %12s %6s %14s %14s %22s %16s\n", "mode", "participants", "hosts", "windows/s", "us/window",
               "cpu us/window (this process)", "grant resends/window");
   for (const Mode& m : modes) {
     bus.memq = m.memq;
     for (int n : ns) {
-      const auto r = BenchSync(m.embedded, n, m.embedded ? windows * 10 : windows, bus, bin_dir);
-      std::printf("%-12s %12d %14.0f %14.2f %22.2f %16.3f\n", r.mode.c_str(), r.participants, r.windows_per_s,
-                  r.us_per_window, r.launcher_cpu_us_per_window, r.resends_per_window);
+      const auto r = BenchSync(m.embedded, n, m.embedded ? windows * 10 : windows, bus, bin_dir, lan.get(),
+                               std::min(hosts, n));
+      std::printf("%-12s %12d %6d %14.0f %14.2f %22.2f %16.3f\n", r.mode.c_str(), r.participants, r.hosts,
+                  r.windows_per_s, r.us_per_window, r.launcher_cpu_us_per_window, r.resends_per_window);
       std::fflush(stdout);
     }
   }

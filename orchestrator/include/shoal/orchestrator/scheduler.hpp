@@ -147,6 +147,7 @@ class Scheduler {
   bool grant_pending_{false};  // all DONE(k) in; the next grant waits for pacing
   runtime::RtoEstimator window_rto_;
   std::int64_t grant_resend_messages_{0};
+  bool window_recovering_{false};  // a participant re-requested an input in this window
   WallClock::time_point started_{}, first_grant_{}, ended_{}, window_sent_{};
   std::string abort_reason_, culprit_;
   std::vector<Outgoing> out_;

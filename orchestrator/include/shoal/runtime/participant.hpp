@@ -103,6 +103,7 @@ class Participant {
   bool granted_once_{false};
   shoal::done_t last_done_{};
   bool have_done_{false};
+  bool regranted_{false};  // the current grant was repeated while we worked
   std::string waiting_on_;
   std::vector<std::string> outputs_;
   std::int64_t join_seq_{0}, hb_seq_{0};

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ class StreamCache {
                                       if (it != cache_.end()) {
                                         ++resent_;
                                         bus_.Publish(channel_, it->second);
+                                      } else if (cache_.empty() || r.utime > cache_.rbegin()->first) {
+                                        // Asked for before it exists: the asker is already
+                                        // past its timeout and backing off.
+                                        if (awaited_.size() < depth_) awaited_.insert(r.utime);
                                       }
                                     });
   }
@@ -41,6 +46,14 @@ class StreamCache {
     cache_[m.utime] = m;
     while (cache_.size() > depth_) cache_.erase(cache_.begin());
     bus_.Publish(channel_, m);
+    // Someone asked for this before it existed, so its next request may be
+    // several timeouts away: send it twice, and a lost copy costs nothing
+    // (p^2 instead of p; the duplicate is dropped by utime).
+    if (!awaited_.empty() && awaited_.erase(m.utime) != 0) {
+      ++resent_;
+      bus_.Publish(channel_, m);
+    }
+    awaited_.erase(awaited_.begin(), awaited_.lower_bound(m.utime));
   }
   const Msg* Find(std::int64_t utime) const {
     auto it = cache_.find(utime);
@@ -54,6 +67,7 @@ class StreamCache {
   std::string channel_, run_id_;
   std::size_t depth_;
   std::map<std::int64_t, Msg> cache_;
+  std::set<std::int64_t> awaited_;  // requested before they were published
   long resent_{0};
 };
 
@@ -87,6 +101,11 @@ class Inbox {
   void Want(std::int64_t utime, WallClock::time_point now) {
     wanted_ = utime;
     wanting_ = !Has(utime);
+    // Already here (it usually comes before it is wanted, e.g. the ACOMMS of
+    // a window's start): its wait was 0. Without such samples a stream that
+    // is always early would keep the initial timeout, and each of its rare
+    // losses would cost resend_ms instead of a few round trips.
+    if (!wanting_) rto_.Sample(std::chrono::microseconds(0));
     want_since_ = now;
     retries_ = 0;
     next_resend_ = now + rto_.Timeout(0);
