@@ -93,6 +93,31 @@ TEST(Scenarios, SummaryIsIdenticalEmbeddedMemqAndDistributed) {
   EXPECT_EQ(summaries["--embedded"], summaries[""]);
 }
 
+// And across loss rates: at 20 % loss of every datagram received (nftables
+// in a namespace of its own), the recorder's log still holds everything the
+// summary reads (the controllers and vehicles re-request what they need;
+// the launcher re-requests the acoustic statistics of the run's end), so
+// the deterministic summary equals the embedded run's.
+TEST(Scenarios, SummaryIsIdenticalAtTwentyPercentLoss) {
+  if (!testing::IsRoot()) GTEST_SKIP() << "needs root for its own network namespace";
+  TempDir dir;
+  testing::NetNs lossy("sumloss");
+  const auto nft = RunCmd(lossy.Exec("nft add table inet sumloss") + " && " +
+                          lossy.Exec("nft add chain inet sumloss input '{ type filter hook input priority 0; }'") +
+                          " && " + lossy.Exec("nft add rule inet sumloss input meta l4proto udp numgen random mod 100 lt 20 drop"));
+  ASSERT_EQ(nft.exit_code, 0) << nft.output;
+  const auto e = RunCmd(ShoalBin() + " run " + Scenario("hotbunk_contention") + " --quiet --embedded --out " +
+                        dir.path() + "/embedded");
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  const auto l = RunCmd(lossy.Exec(ShoalBin() + " run " + Scenario("hotbunk_contention") + " --quiet --out " +
+                                   dir.path() + "/lossy"));
+  ASSERT_EQ(l.exit_code, 0) << l.output;
+  const std::string lossy_json = testing::ReadFile(dir.path() + "/lossy/summary.json");
+  EXPECT_EQ(lossy_json.find("\"resends_requested\":0,"), std::string::npos) << "20 % loss must have cost re-requests";
+  EXPECT_EQ(launcher::DeterministicSummary(testing::ReadFile(dir.path() + "/embedded/summary.json")),
+            launcher::DeterministicSummary(lossy_json));
+}
+
 TEST(Scenarios, TheContentionFailureAndItsFixAreDeterministic) {
   TempDir dir;
   for (const std::string name : {"hotbunk_contention", "hotbunk_contention_fixed"}) {

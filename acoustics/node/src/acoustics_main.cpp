@@ -35,6 +35,14 @@ int main(int argc, char** argv) {
         acoustics::AcousticsNode node(bus, scenario, a.Get("run-id"), static_cast<std::uint64_t>(seed), timing);
         const bool ok = runtime::RunLoop(
             bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
+        // Linger: the statistics stamped at the run's end feed the summary
+        // and no participant needs them, so the launcher's recorder asks
+        // again for a lost copy (docs/PROTOCOL.md, "The run's end").
+        const auto linger_end = runtime::WallClock::now() + std::chrono::milliseconds(150);
+        if (ok && node.failure().empty()) {
+          runtime::RunLoop(
+              bus, [](auto) {}, [&] { return runtime::WallClock::now() >= linger_end; }, std::chrono::seconds(1), 10);
+        }
         if (!node.failure().empty()) {
           std::cerr << "shoal-acoustics: " << node.failure() << "\n";
           return 3;

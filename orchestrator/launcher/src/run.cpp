@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/launcher/children.hpp"
 #include "shoal/launcher/port_block.hpp"
 #include "shoal/launcher/recorder.hpp"
@@ -22,6 +24,7 @@
 #include "shoal/orchestrator/report.hpp"
 #include "shoal/runtime/json.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/stamped.hpp"
 
 namespace shoal::launcher {
 namespace fs = std::filesystem;
@@ -201,6 +204,12 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
   std::unique_ptr<WireRecorder> recorder;
   if (opt.log) recorder = std::make_unique<WireRecorder>(plan.ctx.bus, plan.log_path);
   if (recorder && opt.tap) recorder->SetTap(opt.tap);  // shoal run --view
+  // The acoustic statistics stamped at the run's end feed the summary, and
+  // no participant needs them, so no one re-requests a lost copy: the
+  // launcher does, while the acoustics node lingers after RUN_END.
+  const bool final_stats = recorder && std::find(plan.op.participants.begin(), plan.op.participants.end(),
+                                                 acoustics::kAcousticsNodeName) != plan.op.participants.end();
+  if (final_stats) recorder->Watch(acoustics::kStatsChannel);
   auto drain = [&](int timeout_ms) {
     if (recorder) {
       recorder->Drain(timeout_ms);
@@ -266,8 +275,21 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
   }
   // Drain the tail of the traffic while the nodes exit on RUN_END.
   const auto grace_end = WallClock::now() + std::chrono::seconds(out.signal ? 1 : 5);
+  const std::int64_t end_utime = recorder ? recorder->last_grant_t1_utime() : 0;
+  auto next_ask = WallClock::now();
   while (WallClock::now() < grace_end) {
     drain(5);
+    const bool stats_missing =
+        final_stats && out.signal == 0 && abort_reason.empty() && !recorder->Recorded(acoustics::kStatsChannel, end_utime);
+    if (stats_missing && WallClock::now() >= next_ask) {
+      shoal::resend_t r{};
+      r.utime = end_utime;
+      r.run_id = plan.ctx.run_id;
+      r.sender = "launcher";
+      r.channel = acoustics::kStatsChannel;
+      control.Publish(runtime::ResendChannel(r.channel), r);
+      next_ask = WallClock::now() + std::chrono::milliseconds(5);
+    }
     bool all = true;
     for (auto& c : children) all = c.Reap() && all;
     if (all) break;

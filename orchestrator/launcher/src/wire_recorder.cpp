@@ -76,8 +76,21 @@ void WireRecorder::Write(const std::string& channel, const std::uint8_t* data, s
   if (tap_) tap_(channel, data, size);
   if (channel == "SHOAL_GRANT") {
     shoal::grant_t g;
-    if (g.decode(data, 0, static_cast<int>(size)) >= 0) last_grant_t0_ = g.t0_utime;
+    if (g.decode(data, 0, static_cast<int>(size)) >= 0) {
+      last_grant_t0_ = g.t0_utime;
+      last_grant_t1_ = g.t1_utime;
+    }
+  } else if (size >= 16 && watched_.count(channel) != 0) {
+    // Shoal's messages begin with (fingerprint, int64 utime): the stamp, big-endian.
+    std::int64_t utime = 0;
+    for (int i = 8; i < 16; ++i) utime = static_cast<std::int64_t>((static_cast<std::uint64_t>(utime) << 8) | data[i]);
+    watched_[channel].insert(utime);
   }
+}
+
+bool WireRecorder::Recorded(const std::string& channel, std::int64_t utime) const {
+  auto it = watched_.find(channel);
+  return it != watched_.end() && it->second.count(utime) != 0;
 }
 
 // Shoal's messages all begin with (fingerprint, int64 utime, string run_id):

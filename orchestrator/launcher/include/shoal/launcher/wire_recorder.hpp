@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ class WireRecorder {
   const runtime::UdpmWireStats& wire_stats() const { return wire_.stats(); }
   std::size_t pending_bytes() const { return wire_.pending_bytes(); }
   std::int64_t last_grant_t0_utime() const { return last_grant_t0_; }
+  std::int64_t last_grant_t1_utime() const { return last_grant_t1_; }
+  // Remember the stamps recorded on `channel` (a stamped stream), for Recorded.
+  void Watch(const std::string& channel) { watched_[channel]; }
+  bool Recorded(const std::string& channel, std::int64_t utime) const;
 
  private:
   void Datagram(const std::uint8_t* p, std::size_t n, std::uint64_t sender);
@@ -61,7 +66,8 @@ class WireRecorder {
   std::vector<std::uint8_t> buf_;
   std::string run_id_;
   long events_{0}, foreign_{0};
-  std::int64_t last_grant_t0_{0};
+  std::int64_t last_grant_t0_{0}, last_grant_t1_{0};
+  std::map<std::string, std::set<std::int64_t>> watched_;  // channel -> stamps recorded
   RecorderTap tap_;
 };
 
