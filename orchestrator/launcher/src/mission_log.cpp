@@ -286,6 +286,11 @@ void AssertionEvaluator::OnEvent(const MissionEvent& e) {
   if (!s.match || EventBefore(e, *s.match)) s.match = e;
 }
 
+std::optional<std::pair<double, std::int64_t>> AssertionEvaluator::Closest() const {
+  if (impl_->a.kind != "range_below" || impl_->best >= 1e18) return std::nullopt;
+  return std::make_pair(impl_->best, impl_->best_utime);
+}
+
 void AssertionEvaluator::SetStats(const std::optional<shoal::acoustic_stats_t>& stats) { impl_->stats = stats; }
 void AssertionEvaluator::SetRunEnd(std::optional<std::int64_t> utime) { impl_->run_end = utime; }
 
@@ -487,9 +492,14 @@ struct EventsPass final : LogSink {
 struct StatesPass final : LogSink {
   const std::vector<MissionEvent>* events{nullptr};
   std::vector<AssertionEvaluator>* evaluators{nullptr};
+  std::vector<AssertionEvaluator>* pairs{nullptr};  // range_below of every vehicle pair: closest approach
   struct Vehicle {
     shoal::vehicle_state_t last;
     std::int64_t count{0};
+    double first_charge_ah{0};
+    // Energy drawn: the sum of V dQ over consecutive STATEs, with the mean
+    // bus voltage of the two (the battery's voltage falls with its charge).
+    double energy_used_wh{0};
     std::size_t next_event{0};
     std::vector<std::array<double, 3>> at_event;  // per event (filled in order)
   };
@@ -497,7 +507,14 @@ struct StatesPass final : LogSink {
 
   void OnState(const shoal::vehicle_state_t& s) override {
     for (auto& e : *evaluators) e.OnState(s);
+    for (auto& e : *pairs) e.OnState(s);
     Vehicle& v = vehicles[s.vehicle];
+    if (v.count == 0) {
+      v.first_charge_ah = s.battery_charge_ah;
+    } else if (s.utime > v.last.utime) {
+      v.energy_used_wh += 0.5 * (s.battery_voltage_v + v.last.battery_voltage_v) *
+                          (v.last.battery_charge_ah - s.battery_charge_ah);
+    }
     if (v.count == 0 || s.utime > v.last.utime) v.last = s;
     ++v.count;
     while (v.next_event < events->size() && (*events)[v.next_event].utime <= s.utime) {
@@ -538,9 +555,28 @@ std::vector<SummarySection> MissionSections(const SummaryInput& in) {
     e.SetStats(first.stats);
     e.SetRunEnd(first.run_end);
   }
+  // Every pair of the scenario's vehicles, in file order, for the closest approach.
+  std::vector<AssertionEvaluator> pairs;
+  std::vector<std::string> names;
+  if (const auto vs = in.scenario.root.OptionalChild("vehicles"); vs && vs->yaml().IsSequence()) {
+    for (const auto& v : vs->Items()) {
+      if (v.Has("name")) names.push_back(v.yaml()["name"].as<std::string>());
+    }
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    for (std::size_t j = i + 1; j < names.size(); ++j) {
+      AssertionSpec a;
+      a.kind = "range_below";
+      a.name = names[i] + "-" + names[j];
+      a.vehicle = names[i];
+      a.other = names[j];
+      pairs.emplace_back(a);
+    }
+  }
   StatesPass second;
   second.events = &first.events;
   second.evaluators = &evaluators;
+  second.pairs = &pairs;
   ScanRunLog(in.log_path, in.run_id, true, second);
   second.Finish();
 
@@ -562,6 +598,8 @@ std::vector<SummarySection> MissionSections(const SummaryInput& in) {
       j.Key("rpy_rad").Add(rpy);
       j.Key("speed_through_water_mps").Num(Speed(s));
       j.Key("battery_charge_ah").Num(s.battery_charge_ah);
+      j.Key("charge_used_ah").Num(v.first_charge_ah - s.battery_charge_ah);  // from its first STATE
+      j.Key("energy_used_wh").Num(v.energy_used_wh);
       j.Key("seabed_contact_substeps").Int(s.truth.seabed_contact_substeps);
       j.Key("states_logged").Int(v.count);
       // Commands clamped to an actuator limit, per field (docs/CONTROLLER.md, "Command fields").
@@ -576,6 +614,21 @@ std::vector<SummarySection> MissionSections(const SummaryInput& in) {
       vehicles.Key(name).Add(j);
     }
     out.push_back({"vehicles", vehicles.str(), {}, ""});
+  }
+  if (!pairs.empty()) {
+    Json ca = Json::Object();
+    for (std::size_t i = 0, k = 0; i < names.size(); ++i) {
+      for (std::size_t j = i + 1; j < names.size(); ++j, ++k) {
+        const auto c = pairs[k].Closest();
+        Json x = Json::Object();
+        x.Key("range_m");
+        c ? x.Num(c->first) : x.Null();
+        x.Key("sim_s");
+        c ? x.Num(Seconds(c->second)) : x.Null();
+        ca.Key(names[i] + "-" + names[j]).Add(x);
+      }
+    }
+    out.push_back({"closest_approach", ca.str(), {}, ""});
   }
   if (!first.events.empty()) {
     Json tl = Json::Array();
