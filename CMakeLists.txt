@@ -34,5 +34,6 @@ endif()
 add_subdirectory(orchestrator/viewer)   # run data, `shoal view`
 add_subdirectory(orchestrator/plot)     # PNG figures, `shoal plot`
 add_subdirectory(orchestrator/launcher)
+add_subdirectory(orchestrator/sweep)      # shoal sweep: Monte Carlo campaigns (docs/SWEEP.md)
 add_subdirectory(orchestrator/replay)     # shoal replay / shoal resim (docs/REPLAY.md)
 add_subdirectory(tests)

@@ -6,6 +6,6 @@ shoal_add_library(shoal_launcher
   DEPS shoal_orchestrator shoal_runtime shoal_vehicle_node shoal_controller shoal_acoustics_node shoal_environment_node shoal_viewer shoal_run_plots)
 
 target_compile_definitions(shoal_launcher PRIVATE SHOAL_SOURCE_DIR_FOR_BENCH="${CMAKE_SOURCE_DIR}")
-shoal_add_executable(shoal SOURCES src/shoal_main.cpp DEPS shoal_launcher shoal_replay shoal_bathymetry)
+shoal_add_executable(shoal SOURCES src/shoal_main.cpp DEPS shoal_launcher shoal_replay shoal_bathymetry shoal_sweep)
 target_compile_definitions(shoal PRIVATE SHOAL_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios")
 add_dependencies(shoal shoal-orchestrator shoal-testnode shoal-vehicle shoal-controller shoal-acoustics shoal-environment)

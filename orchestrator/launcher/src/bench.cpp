@@ -39,6 +39,7 @@ const char* kBenchUsage =
     "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|memq|distributed|all]\n"
     "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--duration-s S] [--lcm-url URL] [--view] [--repeat N]\n"
     "       shoal bench loss [--scenario FILE] [--loss 0,5,20] [--repeat N]\n"
+    "       shoal bench sweep [--scenario FILE] [--runs N] [--jobs N]   (campaign throughput: shoal bench sweep --help)\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
     "Distributed mode needs udpm multicast (see `shoal run --help`).\n"

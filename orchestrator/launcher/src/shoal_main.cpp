@@ -17,6 +17,7 @@
 #include "shoal/launcher/regress.hpp"
 #include "shoal/launcher/run.hpp"
 #include "shoal/replay/cli.hpp"
+#include "shoal/sweep/sweep.hpp"
 #include "shoal/runtime/json_value.hpp"
 #include "shoal/launcher/view_commands.hpp"
 #include "shoal/runtime/node_main.hpp"
@@ -40,7 +41,8 @@ const char* kUsage =
     "commands:\n"
     "  run SCENARIO       run a scenario; writes runs/<scenario>-<stamp>/\n"
     "  regress [SCEN...]  run scenarios as regression tests (JUnit XML)\n"
-    "  bench WHAT         benchmarks: sync, mission\n"
+    "  sweep CAMPAIGN     a Monte Carlo campaign: results.csv, success rates, figures\n"
+    "  bench WHAT         benchmarks: sync, mission, loss, view, sweep\n"
     "  channels SCENARIO  every channel a controller needs, with its LCM URL\n"
     "  replay RUN|LOG     play a run's log back paced by sim time; a controller under test\n"
     "  resim RUN          re-simulate a run's vehicles from the log and check their states\n"
@@ -199,6 +201,10 @@ int main(int argc, char** argv) {
   };
   try {
     if (cmd == "run") return RunMain(argc, argv);
+    if (cmd == "bench" && argc > 2 && !std::strcmp(argv[2], "sweep")) {
+      return sweep::SweepBenchMain(argc, argv, BinDir(), SHOAL_SCENARIO_DIR);
+    }
+    if (cmd == "sweep") return sweep::SweepMain(argc, argv, BinDir());
     if (cmd == "bench") return launcher::BenchMain(argc, argv, BinDir());
     if (cmd == "replay") return replay::ReplayMain(argc, argv);
     if (cmd == "resim") return replay::ResimMain(argc, argv);

@@ -1,0 +1,119 @@
+// `shoal bench sweep` (docs/BENCHMARKS.md, "Campaigns").
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "shoal/launcher/nodes.hpp"
+#include "shoal/launcher/run.hpp"
+#include "shoal/launcher/summary.hpp"
+#include "shoal/runtime/node_main.hpp"
+#include "shoal/sweep/results.hpp"
+#include "shoal/sweep/sweep.hpp"
+
+namespace shoal::sweep {
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kBenchUsage =
+    "usage: shoal bench sweep [--scenario FILE] [--runs N] [--jobs N] [--keep DIR]\n"
+    "Runs N missions (default 8) of the scenario (default scenarios/hotbunk.yaml) as a\n"
+    "campaign of N seeds, first one at a time, then --jobs at a time (default: the core\n"
+    "count), and prints missions per second for both, their ratio, and the per-mission\n"
+    "overhead: the wall time from fork to result.json beyond the mission's own run\n"
+    "(run_wall_s: first grant to the end), as a share of that run time.\n";
+
+struct Row {
+  double missions_per_s{0};
+  double overhead{0};  // (sum wall - sum run_wall) / sum run_wall
+  double run_wall_s{0};  // mean
+  double wall_s{0};      // mean per mission, fork to result
+};
+
+Row Measure(const Campaign& c, int jobs, const std::string& out, const std::string& bin_dir) {
+  fs::remove_all(out);
+  fs::create_directories(out + "/runs");
+  ExecOptions o;
+  o.jobs = jobs;
+  o.progress = false;
+  o.bin_dir = bin_dir;
+  std::vector<int> all;
+  for (int i = 0; i < c.plan.runs(); ++i) all.push_back(i);
+  const ExecResult r = Execute(c, all, out, o);
+  Row row;
+  row.missions_per_s = r.wall_s > 0 ? r.done / r.wall_s : 0.0;
+  double wall = 0, run = 0;
+  for (int i = 0; i < c.plan.runs(); ++i) {
+    const std::string rd = out + "/runs/" + c.plan.RunName(i);
+    RunStatus st;
+    if (!ReadResult(rd, c.plan, &st, nullptr)) continue;
+    std::ifstream in(rd + "/summary.json");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    wall += st.wall_s;
+    run += launcher::JsonNumberField(ss.str(), "run_wall_s", 0.0);
+  }
+  row.overhead = run > 0 ? (wall - run) / run : 0.0;
+  row.run_wall_s = r.done ? run / r.done : 0.0;
+  row.wall_s = r.done ? wall / r.done : 0.0;
+  return row;
+}
+
+}  // namespace
+
+int SweepBenchMain(int argc, char** argv, const std::string& bin_dir, const std::string& scenario_dir) {
+  runtime::Args a(argc, argv, 3);
+  if (a.Flag("help")) {
+    std::cout << kBenchUsage;
+    return 0;
+  }
+  const auto unknown = a.Unknown({"scenario", "runs", "jobs", "keep"});
+  if (!unknown.empty()) {
+    std::cerr << "shoal bench sweep: unknown option " << unknown.front() << "\n" << kBenchUsage;
+    return launcher::kExitUsage;
+  }
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int runs = 8, jobs = cores;
+  try {
+    runs = static_cast<int>(a.GetInt("runs", 8));
+    jobs = static_cast<int>(a.GetInt("jobs", cores));
+    if (runs < 1 || jobs < 1) throw std::invalid_argument("--runs and --jobs must be >= 1");
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "shoal bench sweep: " << e.what() << "\n";
+    return launcher::kExitUsage;
+  }
+  const std::string scenario = fs::absolute(a.Get("scenario", scenario_dir + "/hotbunk.yaml")).string();
+  const std::string dir = a.Has("keep") ? a.Get("keep") : (fs::temp_directory_path() / ("shoal-bench-sweep-" + std::to_string(::getpid()))).string();
+  fs::create_directories(dir);
+  const std::string file = dir + "/bench.yaml";
+  std::ofstream(file) << "name: bench\nscenario: " << scenario << "\nseeds: " << runs << "\n";
+  Campaign c;
+  try {
+    c = LoadCampaign(file, [](const runtime::Scenario& s) {
+      for (const auto& v : launcher::SectionValidators()) v(s);
+    });
+  } catch (const runtime::ConfigError& e) {
+    std::cerr << "shoal bench sweep: " << e.what() << "\n";
+    return launcher::kExitUsage;
+  }
+  std::printf("shoal bench sweep: %d missions of %s (embedded), %d cores\n", runs, fs::path(scenario).filename().c_str(),
+              cores);
+  std::printf("%6s %14s %18s %18s %14s\n", "jobs", "missions/s", "mission run s", "fork-to-result s", "overhead");
+  const Row one = Measure(c, 1, dir + "/jobs1", bin_dir);
+  std::printf("%6d %14.3f %18.3f %18.3f %13.1f%%\n", 1, one.missions_per_s, one.run_wall_s, one.wall_s, 100 * one.overhead);
+  const Row many = Measure(c, jobs, dir + "/jobsN", bin_dir);
+  std::printf("%6d %14.3f %18.3f %18.3f %13.1f%%\n", jobs, many.missions_per_s, many.run_wall_s, many.wall_s,
+              100 * many.overhead);
+  std::printf("speed-up %d jobs / 1 job: %.2fx (target on 2 cores: >= 1.8x); overhead target: <= 5 %%\n", jobs,
+              one.missions_per_s > 0 ? many.missions_per_s / one.missions_per_s : 0.0);
+  if (!a.Has("keep")) fs::remove_all(dir);
+  return 0;
+}
+
+}  // namespace shoal::sweep
