@@ -305,11 +305,11 @@ Campaign LoadCampaign(const std::string& file, const ScenarioValidator& validate
       // A value the campaign set has no line in the scenario file (yaml-cpp
       // gives it line 0 or 1): drop the line, the path names the place.
       std::string why = e.what();
-      const std::string file = p.scenario_file + ":";
-      if (why.rfind(file, 0) == 0) {
-        std::size_t i = file.size();
+      const std::string prefix = p.scenario_file + ":";
+      if (why.rfind(prefix, 0) == 0) {
+        std::size_t i = prefix.size();
         while (i < why.size() && std::isdigit(static_cast<unsigned char>(why[i]))) ++i;
-        if (i > file.size() && why.compare(i, 2, ": ") == 0) why = p.scenario_file + why.substr(i);
+        if (i > prefix.size() && why.compare(i, 2, ": ") == 0) why = p.scenario_file + why.substr(i);
       }
       throw ConfigError(where + ": the scenario rejects it: " + why);
     }
@@ -349,6 +349,26 @@ runtime::Scenario RunScenario(const Campaign& c, int index) {
 
 // ---------------------------------------------------------------- campaign.json
 
+std::string StringsJson(const std::vector<std::string>& list) {
+  runtime::Json a = runtime::Json::Array();
+  for (const auto& s : list) a.Str(s);
+  return a.str();
+}
+
+std::string ParametersJson(const std::vector<Parameter>& params) {
+  using runtime::Json;
+  Json list = Json::Array();
+  for (const auto& q : params) {
+    Json x = Json::Object();
+    x.Key("name").Str(q.name);
+    x.Key("path").Str(q.path);
+    x.Key("numeric").Bool(q.numeric);
+    x.Key("values").Raw(StringsJson(q.values));
+    list.Add(x);
+  }
+  return list.str();
+}
+
 std::string PlanJson(const Plan& p) {
   using runtime::Json;
   Json j = Json::Object();
@@ -360,24 +380,9 @@ std::string PlanJson(const Plan& p) {
   j.Key("seeds").Int(p.seeds);
   j.Key("first_seed").UInt(p.first_seed);
   j.Key("runs").Int(p.runs());
-  Json params = Json::Array();
-  for (const auto& q : p.parameters) {
-    Json x = Json::Object();
-    x.Key("name").Str(q.name);
-    x.Key("path").Str(q.path);
-    x.Key("numeric").Bool(q.numeric);
-    Json vals = Json::Array();
-    for (const auto& v : q.values) vals.Str(v);
-    x.Key("values").Add(vals);
-    params.Add(x);
-  }
-  j.Key("parameters").Add(params);
-  Json as = Json::Array();
-  for (const auto& a : p.assertions) as.Str(a);
-  j.Key("assertions").Add(as);
-  Json su = Json::Array();
-  for (const auto& a : p.success) su.Str(a);
-  j.Key("success").Add(su);
+  j.Key("parameters").Raw(ParametersJson(p.parameters));
+  j.Key("assertions").Raw(StringsJson(p.assertions));
+  j.Key("success").Raw(StringsJson(p.success));
   Json ms = Json::Array();
   for (const auto& m : p.metrics) {
     Json x = Json::Object();

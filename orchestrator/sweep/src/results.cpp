@@ -254,20 +254,8 @@ std::string CampaignSummaryJson(const Plan& p, const std::vector<RunRecord>& run
   j.Key("runs_total").Int(p.runs());
   j.Key("runs_done").Int(static_cast<std::int64_t>(runs.size()));
   j.Key("complete").Bool(static_cast<int>(runs.size()) == p.runs());
-  Json rule = Json::Array();
-  for (const auto& a : p.success) rule.Str(a);
-  j.Key("success_needs").Add(rule);
-  Json params = Json::Array();
-  for (const auto& q : p.parameters) {
-    Json x = Json::Object();
-    x.Key("name").Str(q.name);
-    x.Key("path").Str(q.path);
-    Json vals = Json::Array();
-    for (const auto& v : q.values) vals.Str(v);
-    x.Key("values").Add(vals);
-    params.Add(x);
-  }
-  j.Key("parameters").Add(params);
+  j.Key("success_needs").Raw(StringsJson(p.success));
+  j.Key("parameters").Raw(ParametersJson(p.parameters));
 
   std::vector<const RunRecord*> all;
   std::map<int, std::vector<const RunRecord*>> by_cell;

@@ -80,6 +80,10 @@ YAML::Node RunScenarioYaml(const Campaign& c, int index);
 // The same, parsed (relative paths resolve beside the base scenario).
 runtime::Scenario RunScenario(const Campaign& c, int index);
 
+// JSON arrays: of strings; of the parameters ({name, path, numeric, values}).
+std::string StringsJson(const std::vector<std::string>& list);
+std::string ParametersJson(const std::vector<Parameter>& params);
+
 // DIR/campaign.json and back; ReadPlan throws runtime::ConfigError naming the file.
 std::string PlanJson(const Plan& p);
 Plan ReadPlan(const std::string& file);
