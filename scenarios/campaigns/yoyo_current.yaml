@@ -13,6 +13,7 @@ scenario: ../yoyo.yaml
 seeds: 2
 set:
   world.ocean_data: ""
+  world.current_ned_mps: [0, 0, 0]
 parameters:
   - path: world.current_ned_mps[0]
     name: current_north_mps

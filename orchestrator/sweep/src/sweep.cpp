@@ -102,18 +102,20 @@ int RunOne(const Campaign& c, int index, const std::string& run_dir, const ExecO
 class Progress {
  public:
   Progress(int total, int skipped, bool on) : total_(total), skipped_(skipped), on_(on), tty_(::isatty(2) != 0) {}
-  void Update(int done, int failed_missions, int errors, bool final = false) {
+  void Update(int done, int successes, int errors, bool final = false) {
     if (!on_) return;
     const auto now = Clock::now();
     if (!final && !tty_ && now < next_) return;
+    if (final && !tty_ && done == printed_) return;  // the last line said it already
+    printed_ = done;
     next_ = now + std::chrono::seconds(10);
     const double el = std::chrono::duration<double>(now - start_).count();
     const double rate = el > 0 ? done / el : 0.0;
     const int left = total_ - skipped_ - done;
     char line[256];
-    std::snprintf(line, sizeof line, "sweep: %d/%d runs%s  %.2f runs/s  ETA %s  (%d failed an assertion or aborted%s)",
+    std::snprintf(line, sizeof line, "sweep: %d/%d runs%s  %.2f runs/s  ETA %s  (%d of %d successes%s)",
                   skipped_ + done, total_, skipped_ ? (" (" + std::to_string(skipped_) + " from before)").c_str() : "",
-                  rate, done > 0 ? Duration(left / rate).c_str() : "?", failed_missions,
+                  rate, done > 0 ? Duration(left / rate).c_str() : "?", successes, done,
                   errors ? (", " + std::to_string(errors) + " could not run").c_str() : "");
     if (tty_) {
       std::fprintf(stderr, "\r%-110s%s", line, final ? "\n" : "");
@@ -125,6 +127,7 @@ class Progress {
 
  private:
   int total_, skipped_;
+  int printed_{-1};
   bool on_, tty_;
   Clock::time_point start_{Clock::now()}, next_{Clock::now()};
 };
@@ -150,7 +153,7 @@ ExecResult Execute(const Campaign& c, const std::vector<int>& indices, const std
   };
   std::map<pid_t, Slot> running;
   Progress progress(static_cast<int>(indices.size()), res.skipped, o.progress);
-  int failed_missions = 0;
+  int successes = 0;  // of the runs done now
   const auto t0 = Clock::now();
   launcher::SignalGuard signals;  // SIGINT/SIGTERM/SIGHUP: stop starting runs, let the running ones end
   bool forwarded = false;
@@ -214,15 +217,19 @@ ExecResult Execute(const Campaign& c, const std::vector<int>& indices, const std
       r.wall_s = std::chrono::duration<double>(Clock::now() - slot.start).count();
       WriteFileAtomic(rd + "/result.json", ResultJson(p, slot.index, r));
       ++res.done;
-      failed_missions += code != launcher::kExitOk;
+      try {
+        successes += ReadRunRecord(p, slot.index, rd, r).success;
+      } catch (const runtime::ConfigError&) {
+        // An unreadable summary: collect names it.
+      }
     } else if (code <= 128 || launcher::SignalGuard::caught() == 0) {
       ++res.errors;
       std::fprintf(stderr, "%sshoal sweep: run %s could not run (exit %d): see %s/shoal-run.log\n",
                    ::isatty(2) ? "\n" : "", p.RunName(slot.index).c_str(), code, rd.c_str());
     }  // else: interrupted with the sweep; redone on a restart
-    progress.Update(res.done, failed_missions, res.errors);
+    progress.Update(res.done, successes, res.errors);
   }
-  progress.Update(res.done, failed_missions, res.errors, true);
+  progress.Update(res.done, successes, res.errors, true);
   res.signal = launcher::SignalGuard::caught();
   res.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;
