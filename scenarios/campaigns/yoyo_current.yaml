@@ -2,10 +2,10 @@
 # depth envelope assertions of scenarios/yoyo.yaml under a uniform current
 # of 0 to 1 m/s from the south. The Monterey data are left out (a uniform
 # current needs no ocean data, world.current_ned_mps), so only the motion
-# assertions count. A uniform current moves the water, not the vehicle
-# through it: the body rates and depth cycle must not change (the
-# hydrodynamics see the water-relative velocity, docs/MODEL.md), while the
-# ground track drifts north by current x time (metric drift_north_m).
+# assertions count (success:). A uniform current moves the water, not the
+# vehicle through it: every cell should pass while the ground track drifts
+# north by current x time (metric drift_north_m; docs/SWEEP.md has the
+# measured figures).
 #   build/bin/shoal sweep scenarios/campaigns/yoyo_current.yaml
 name: yoyo_current
 description: Circling Yo-Yo yaw rate and depth envelope against a uniform current of 0-1 m/s.

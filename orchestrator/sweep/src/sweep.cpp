@@ -80,7 +80,12 @@ int RunOne(const Campaign& c, int index, const std::string& run_dir, const ExecO
       if (ch == ' ' || ch == '\t' || ch == '\n' || ch == ',') ch = '_';
     }
     ro.run_id = id;
+    const auto t0 = Clock::now();
     const launcher::RunResult r = launcher::Run(s, ro, o.bin_dir);
+    // How long `shoal run` itself took (setup, the mission, its summary):
+    // `shoal bench sweep` sets the sweep's own cost per run against it.
+    std::ofstream(run_dir + "/timing.json") << "{\"run_s\":" << std::chrono::duration<double>(Clock::now() - t0).count()
+                                            << ",\"run_wall_s\":" << r.run_wall_s << "}\n";
     if (r.status == "no-multicast") std::cerr << r.abort_reason;
     // The run's own scenario (Run copies the base file), for replay, view and resim.
     YAML::Emitter e;

@@ -26,14 +26,17 @@ const char* kBenchUsage =
     "Runs N missions (default 8) of the scenario (default scenarios/hotbunk.yaml) as a\n"
     "campaign of N seeds, first one at a time, then --jobs at a time (default: the core\n"
     "count), and prints missions per second for both, their ratio, and the per-mission\n"
-    "overhead: the wall time from fork to result.json beyond the mission's own run\n"
-    "(run_wall_s: first grant to the end), as a share of that run time.\n";
+    "overhead: the sweep's own wall time per run (fork to result.json beyond what\n"
+    "launcher::Run, i.e. `shoal run --embedded`, takes) as a share of that; and the time\n"
+    "beyond the mission proper (run_wall_s: first grant to the end), the summary included.\n";
 
 struct Row {
   double missions_per_s{0};
-  double overhead{0};  // (sum wall - sum run_wall) / sum run_wall
-  double run_wall_s{0};  // mean
-  double wall_s{0};      // mean per mission, fork to result
+  double wall_s{0};      // mean per mission, fork to result.json
+  double run_s{0};       // mean duration of launcher::Run (what `shoal run --embedded` does)
+  double run_wall_s{0};  // mean mission proper (first grant to the end)
+  double overhead{0};    // (wall - run) / run: the sweep's own cost
+  double outside{0};     // (wall - run_wall) / run_wall: everything but the mission proper
 };
 
 Row Measure(const Campaign& c, int jobs, const std::string& out, const std::string& bin_dir) {
@@ -48,20 +51,24 @@ Row Measure(const Campaign& c, int jobs, const std::string& out, const std::stri
   const ExecResult r = Execute(c, all, out, o);
   Row row;
   row.missions_per_s = r.wall_s > 0 ? r.done / r.wall_s : 0.0;
-  double wall = 0, run = 0;
+  double wall = 0, run = 0, mission = 0;
   for (int i = 0; i < c.plan.runs(); ++i) {
     const std::string rd = out + "/runs/" + c.plan.RunName(i);
     RunStatus st;
     if (!ReadResult(rd, c.plan, &st, nullptr)) continue;
-    std::ifstream in(rd + "/summary.json");
+    std::ifstream in(rd + "/timing.json");
     std::stringstream ss;
     ss << in.rdbuf();
     wall += st.wall_s;
-    run += launcher::JsonNumberField(ss.str(), "run_wall_s", 0.0);
+    run += launcher::JsonNumberField(ss.str(), "run_s", 0.0);
+    mission += launcher::JsonNumberField(ss.str(), "run_wall_s", 0.0);
   }
+  const double n = r.done > 0 ? r.done : 1;
+  row.wall_s = wall / n;
+  row.run_s = run / n;
+  row.run_wall_s = mission / n;
   row.overhead = run > 0 ? (wall - run) / run : 0.0;
-  row.run_wall_s = r.done ? run / r.done : 0.0;
-  row.wall_s = r.done ? wall / r.done : 0.0;
+  row.outside = mission > 0 ? (wall - mission) / mission : 0.0;
   return row;
 }
 
@@ -104,12 +111,19 @@ int SweepBenchMain(int argc, char** argv, const std::string& bin_dir, const std:
   }
   std::printf("shoal bench sweep: %d missions of %s (embedded), %d cores\n", runs, fs::path(scenario).filename().c_str(),
               cores);
-  std::printf("%6s %14s %18s %18s %14s\n", "jobs", "missions/s", "mission run s", "fork-to-result s", "overhead");
+  std::printf("%5s %11s %14s %12s %14s %10s %14s\n", "jobs", "missions/s", "fork->result s", "shoal run s",
+              "mission run s", "overhead", "beyond mission");
+  auto print = [](int j, const Row& r) {
+    std::printf("%5d %11.3f %14.3f %12.3f %14.3f %9.1f%% %13.1f%%\n", j, r.missions_per_s, r.wall_s, r.run_s, r.run_wall_s,
+                100 * r.overhead, 100 * r.outside);
+  };
   const Row one = Measure(c, 1, dir + "/jobs1", bin_dir);
-  std::printf("%6d %14.3f %18.3f %18.3f %13.1f%%\n", 1, one.missions_per_s, one.run_wall_s, one.wall_s, 100 * one.overhead);
+  print(1, one);
   const Row many = Measure(c, jobs, dir + "/jobsN", bin_dir);
-  std::printf("%6d %14.3f %18.3f %18.3f %13.1f%%\n", jobs, many.missions_per_s, many.run_wall_s, many.wall_s,
-              100 * many.overhead);
+  print(jobs, many);
+  std::printf("overhead: the sweep's own time per run (fork, the run's scenario, scenario.yaml, result.json, the\n"
+              "log's removal) over `shoal run`'s (launcher::Run: setup, mission, summary); beyond mission: all but\n"
+              "the mission proper (first grant to the end), the summary's two passes over log.lcm included.\n");
   std::printf("speed-up %d jobs / 1 job: %.2fx (target on 2 cores: >= 1.8x); overhead target: <= 5 %%\n", jobs,
               one.missions_per_s > 0 ? many.missions_per_s / one.missions_per_s : 0.0);
   if (!a.Has("keep")) fs::remove_all(dir);
