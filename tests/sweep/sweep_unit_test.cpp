@@ -232,6 +232,19 @@ TEST(Campaign, BadInputNamesTheKey) {
             std::string::npos);
 }
 
+// The shipped campaigns load and check against their scenarios (every value).
+TEST(Campaign, ShippedCampaignsAreValid) {
+  const std::string dir = std::string(SHOAL_SOURCE_DIR) + "/scenarios/campaigns/";
+  const Campaign hb = LoadCampaign(dir + "hotbunk_ping_loss.yaml", Validate());
+  EXPECT_EQ(hb.plan.cells(), 12);
+  EXPECT_EQ(hb.plan.runs(), 240);  // 20 seeds per cell
+  EXPECT_EQ(hb.plan.success.size(), 2u);
+  const Campaign yo = LoadCampaign(dir + "yoyo_current.yaml", Validate());
+  EXPECT_EQ(yo.plan.parameters[0].values, (std::vector<std::string>{"0", "0.25", "0.5", "0.75", "1"}));
+  EXPECT_EQ(RunScenarioYaml(yo, 9)["world"]["current_ned_mps"][0].as<double>(), 1.0);
+  EXPECT_EQ(RunScenarioYaml(yo, 9)["world"]["ocean_data"].as<std::string>(), "");
+}
+
 TEST(Campaign, MissingScenarioIsNamed) {
   TempDir d;
   const std::string f = d.path() + "/c.yaml";
