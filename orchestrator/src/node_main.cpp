@@ -148,18 +148,19 @@ BusConfig BusConfigFromArgs(const Args& a) {
   BusConfig c;
   c.memq = a.Flag("memq");
   c.embedded = a.Flag("embedded") || c.memq;
+  c.run_id = a.Get("run-id");  // a node pinned to its run drops every other run's messages
   if (a.Has("lcm-url")) {
     if (a.Has("lcm-group") || a.Has("lcm-port") || a.Has("lcm-ttl")) {
       throw std::invalid_argument("--lcm-url names the group, port and ttl: give it alone, without --lcm-group/--lcm-port/--lcm-ttl");
     }
-    if (c.embedded) throw std::invalid_argument("--lcm-url is for distributed runs (an embedded run has no wire)");
+    // Embedded runs have no wire of their own; the URL then carries their
+    // external controllers' channels (docs/CONTROLLER.md).
     ApplyLcmUrl(a.Get("lcm-url"), &c);
     return c;
   }
   c.group = a.Get("lcm-group", c.group);
   c.base_port = static_cast<int>(a.GetInt("lcm-port", c.base_port));
   c.ttl = static_cast<int>(a.GetInt("lcm-ttl", c.ttl));
-  c.run_id = a.Get("run-id");  // a node pinned to its run drops every other run's messages
   if (c.base_port < 1024 || c.base_port > 65535 - 2 - kHashedPorts) {
     throw std::invalid_argument("--lcm-port must be in [1024, " + std::to_string(65535 - 2 - kHashedPorts) + "]");
   }

@@ -18,6 +18,8 @@ const char* kUsage =
     "  --hard-timeout-s S   silence that aborts the run (default 3)\n"
     "  --resend-ms MS       grant retransmission interval (default 20)\n"
     "  --join-timeout-s S   all participants must join within this (default 10)\n"
+    "  --start-timeout-s S  window 0's timeout instead of --hard-timeout-s, while external\n"
+    "                       controllers start (default 0 = the hard timeout)\n"
     "  --producers CH=NAME,...  who produces a channel participants wait on, for\n"
     "                       producers that are not participants (e.g. rv.COMMAND=rv-controller):\n"
     "                       an abort then names the root of the wait chain\n"
@@ -30,7 +32,7 @@ int main(int argc, char** argv) {
   return runtime::RunNodeMain(
       "shoal-orchestrator", kUsage, argc, argv,
       {"run-id", "participants", "duration-s", "max-window-s", "rtf", "hard-timeout-s", "resend-ms", "join-timeout-s",
-       "report", "producers"},
+       "start-timeout-s", "report", "producers"},
       [&](const runtime::Args& a) -> int {
         orchestrator::OrchestratorParams p;
         p.run_id = a.Get("run-id");
@@ -47,6 +49,8 @@ int main(int argc, char** argv) {
         p.rto.max = std::max(p.rto.max, p.rto.initial);
         p.join_timeout =
             std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("join-timeout-s", 10.0) * 1e6));
+        p.start_timeout =
+            std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("start-timeout-s", 0.0) * 1e6));
         for (const auto& item : runtime::SplitList(a.Get("producers"))) {
           const auto eq = item.find('=');
           if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {

@@ -140,8 +140,9 @@ Scenario ParseScenario(const ConfigNode& root) {
   }
   if (s.max_window_utime < s.window_utime) root.Fail("max_window_s", "must be at least window_s");
   if (auto o = root.OptionalChild("orchestrator")) {
-    o->AllowKeys({"hard_timeout_s", "resend_ms", "remote_shell"});
+    o->AllowKeys({"hard_timeout_s", "resend_ms", "remote_shell", "controller_start_timeout_s"});
     s.hard_timeout_s = o->Double("hard_timeout_s", 0.05, 600.0, s.hard_timeout_s);
+    s.controller_start_timeout_s = o->Double("controller_start_timeout_s", 0.05, 3600.0, s.controller_start_timeout_s);
     s.resend_ms = o->Double("resend_ms", 0.1, 10000.0, s.resend_ms);
     s.remote_shell = o->String("remote_shell", s.remote_shell);
     if (s.remote_shell.find("{host}") == std::string::npos) {

@@ -67,6 +67,42 @@ TEST(PythonClient, TheCirclingYoyoPassesYoyoYamlDistributed) {
   EXPECT_NEAR(speed_py, speed_summary, 1e-4) << stats.output << r.output;
 }
 
+// The same controller launched by Shoal from the scenario's `command:`
+// (docs/CONTROLLER.md, "Starting a controller"), distributed and embedded
+// (where the run bridges its channels to udpm): both pass, with equal state
+// digests.
+TEST(PythonClient, TheYoyoLaunchedByShoalPassesDistributedAndEmbeddedWithEqualDigests) {
+  if (!testing::IsRoot()) GTEST_SKIP() << "needs the private namespace of scripts/test";
+  TempDir dir;
+  std::string y = ReadFile(ExternalYoyo(dir.path()));
+  y = std::regex_replace(y, std::regex("controller: external"),
+                         "controller: {command: \"" + kPython + " " + kPyDir +
+                             "/examples/yoyo_controller.py --vehicle {vehicle} --run-id {run_id} {bus_flags}\"}");
+  testing::WriteFile(dir.path() + "/yoyo_cmd.yaml", y);
+  std::string first;
+  for (const std::string mode : {"", "--embedded"}) {
+    SCOPED_TRACE(mode);
+    const std::string run = dir.path() + "/run" + mode;
+    const auto r = RunCmd(ShoalBin() + " run " + dir.path() + "/yoyo_cmd.yaml --quiet " + mode + " --out " + run);
+    const std::string ctl = ReadFile(run + "/tethys-controller.log");
+    ASSERT_EQ(r.exit_code, 0) << r.output << ctl;
+    const std::regex pass("  PASS  ");
+    EXPECT_EQ(std::distance(std::sregex_iterator(r.output.begin(), r.output.end(), pass), std::sregex_iterator()), 6)
+        << r.output;
+    EXPECT_EQ(r.output.find("FAIL  "), std::string::npos) << r.output;
+    EXPECT_TRUE(std::regex_search(ctl, std::regex("run yoyo_py-[^ ]+ ended after 4500 commands"))) << ctl;
+    std::smatch m;
+    const std::string summary = ReadFile(run + "/summary.json");
+    ASSERT_TRUE(std::regex_search(summary, m, std::regex(R"re("tethys":\{[^}]*"state_digest":([0-9]+))re")))
+        << summary;
+    if (first.empty()) {
+      first = m[1];
+    } else {
+      EXPECT_EQ(m[1], first);
+    }
+  }
+}
+
 // The minimal controller of docs/CONTROLLER.md, run as the docs show it
 // (from the top of the clone), flies: a controller written from the docs works.
 TEST(PythonClient, TheDocumentedMinimalControllerFlies) {

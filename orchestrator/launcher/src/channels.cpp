@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "shoal/launcher/controller_command.hpp"
 #include "shoal/launcher/run.hpp"
 #include "shoal/runtime/json.hpp"
 #include "shoal/runtime/node_main.hpp"
@@ -24,8 +25,7 @@ ChannelInfo Make(const runtime::BusConfig& bus, std::string channel, std::string
   ChannelInfo c{std::move(channel), std::move(type), std::move(direction), std::move(vehicle), 0, ""};
   const int offset = bus.single_url() ? 0 : runtime::PortOffsetFor(c.channel);
   c.port = bus.base_port + offset;
-  c.url = bus.single_url() ? bus.url
-                           : "udpm://" + bus.group + ":" + std::to_string(c.port) + "?ttl=" + std::to_string(bus.ttl);
+  c.url = ChannelUrl(bus, c.channel);
   return c;
 }
 

@@ -113,13 +113,15 @@ bool ChildProcess::Reap() {
 
 void ChildProcess::Stop(int grace_ms) {
   if (Reap() || pid_ <= 0) return;
-  ::kill(pid_, SIGTERM);
+  // The whole group: a child started through a shell (a controller's
+  // command) takes what it started with it.
+  ::kill(-pid_, SIGTERM);
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(grace_ms);
   while (std::chrono::steady_clock::now() < end) {
     if (Reap()) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  ::kill(pid_, SIGKILL);
+  ::kill(-pid_, SIGKILL);
   ::waitpid(pid_, &status_, 0);
   exited_ = true;
 }

@@ -143,15 +143,22 @@ std::vector<NodeSpec> AcousticsNodeSpecs(const runtime::Scenario& s, const RunCo
 std::vector<NodeSpec> ControllerNodeSpecs(const runtime::Scenario& s, const RunContext& ctx) {
   std::vector<NodeSpec> out;
   for (const auto& v : vehicle::ParseVehicles(s)) {
-    if (!v.has_controller) continue;
     NodeSpec n;
     n.name = v.name + "-controller";
-    n.kind = "controller";
+    n.vehicle = v.name;
     n.participant = false;  // an external LCM client: STATE in, COMMAND out
     n.host = v.host;
+    n.outputs = {v.name + ".COMMAND"};
+    if (!v.has_controller) {
+      // Not built in: started from its `command:` or by hand (external_controllers.hpp).
+      n.kind = "external-controller";
+      n.command = controller::LoadControllerSetup(s, v.name).config.command;
+      out.push_back(std::move(n));
+      continue;
+    }
+    n.kind = "controller";
     // Pinned to this run: a controller never adopts another run's STATEs.
     n.argv = {"shoal-controller", "--scenario", s.file, "--vehicle", v.name, "--run-id", ctx.run_id};
-    n.outputs = {v.name + ".COMMAND"};
     const std::string name = v.name;
     n.make = [&s, name, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedController>(bus, s, name, ctx); };
     out.push_back(std::move(n));

@@ -16,13 +16,11 @@
 extern char** environ;
 
 namespace shoal::launcher {
-namespace {
-
-std::string UdpmUrl(const runtime::BusConfig& b, int offset) {
-  return "udpm://" + b.group + ":" + std::to_string(b.base_port + offset) + "?ttl=" + std::to_string(b.ttl);
+std::string ChannelUrl(const runtime::BusConfig& b, const std::string& channel) {
+  if (b.single_url()) return b.url;
+  return "udpm://" + b.group + ":" + std::to_string(b.base_port + runtime::PortOffsetFor(channel)) +
+         "?ttl=" + std::to_string(b.ttl);
 }
-
-}  // namespace
 
 std::string ShellQuote(const std::string& word) {
   if (!word.empty() && word.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./:=,+@%-") ==
@@ -39,6 +37,8 @@ std::map<std::string, std::string> ControllerPlaceholders(const ControllerComman
   p["vehicle"] = ShellQuote(c.vehicle);
   p["run_id"] = ShellQuote(c.run_id);
   p["scenario"] = ShellQuote(c.scenario);
+  p["state_channel"] = ShellQuote(c.vehicle + ".STATE");
+  p["command_channel"] = ShellQuote(c.vehicle + ".COMMAND");
   std::string flags;
   for (const auto& w : runtime::BusFlagArgs(c.bus)) flags += (flags.empty() ? "" : " ") + ShellQuote(w);
   p["bus_flags"] = flags;
@@ -46,9 +46,11 @@ std::map<std::string, std::string> ControllerPlaceholders(const ControllerComman
   p["lcm_port"] = std::to_string(c.bus.base_port);
   p["lcm_ttl"] = std::to_string(c.bus.ttl);
   if (c.lcm_url.empty()) {
-    p["state_url"] = ShellQuote(UdpmUrl(c.bus, runtime::PortOffsetFor(c.vehicle + ".STATE")));
-    p["command_url"] = ShellQuote(UdpmUrl(c.bus, runtime::PortOffsetFor(c.vehicle + ".COMMAND")));
-    p["control_url"] = ShellQuote(UdpmUrl(c.bus, runtime::PortOffsetFor("SHOAL_RUN_END")));
+    runtime::BusConfig ports = c.bus;
+    ports.url.clear();
+    p["state_url"] = ShellQuote(ChannelUrl(ports, c.vehicle + ".STATE"));
+    p["command_url"] = ShellQuote(ChannelUrl(ports, c.vehicle + ".COMMAND"));
+    p["control_url"] = ShellQuote(ChannelUrl(ports, "SHOAL_RUN_END"));
   } else {
     p["lcm_url"] = p["state_url"] = p["command_url"] = p["control_url"] = ShellQuote(c.lcm_url);
   }

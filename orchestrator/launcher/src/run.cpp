@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "shoal/launcher/children.hpp"
+#include "shoal/launcher/external_controllers.hpp"
 #include "shoal/launcher/port_block.hpp"
 #include "shoal/launcher/recorder.hpp"
 #include "shoal/launcher/summary.hpp"
@@ -92,6 +93,13 @@ Plan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const st
   op.rtf = opt.rtf;
   op.rto = ctx.timing.Rto();
   op.hard_timeout = std::chrono::microseconds(static_cast<std::int64_t>(scenario.hard_timeout_s * 1e6));
+  // External controllers may start after the run (by hand, or a slow
+  // interpreter): window 0 waits for their first COMMANDs this long.
+  ValidateControllerCommands(scenario, ctx);
+  if (!ExternalControllers(p.specs).empty()) {
+    op.start_timeout =
+        std::chrono::microseconds(static_cast<std::int64_t>(scenario.controller_start_timeout_s * 1e6));
+  }
   return p;
 }
 
@@ -116,12 +124,27 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
   if (recorder && opt.tap) recorder->SetTap(opt.tap);  // shoal run --view
   orchestrator::Orchestrator orch(bus, plan.op);
   std::vector<std::unique_ptr<EmbeddedNode>> nodes;
-  for (const auto& n : plan.specs) nodes.push_back(n.make(bus));
+  for (const auto& n : plan.specs) {
+    if (n.make) nodes.push_back(n.make(bus));
+  }
+  // External controllers: over udpm through the bridge, started or waited for.
+  ControllerWait wait(plan.specs, scenario, plan.ctx, plan.op.start_timeout, opt.quiet, WallClock::now());
+  std::unique_ptr<ControllerBridge> bridge;
+  std::vector<ChildProcess> controllers;
+  if (!wait.done()) {
+    bridge = std::make_unique<ControllerBridge>(bus, plan.ctx.bus, &wait);
+    controllers = StartControllerCommands(plan.specs, scenario, plan.ctx);
+  }
   auto next_progress = WallClock::now() + std::chrono::seconds(1);
-  runtime::RunLoop(
-      bus,
-      [&](WallClock::time_point now) {
+  const auto poll = [&](WallClock::time_point now) {
         for (auto& n : nodes) n->Poll(now);
+        if (bridge) {
+          bridge->Poll(now);
+          wait.Poll(now);
+          for (auto& c : controllers) {
+            if (!c.exited() && c.Reap() && !orch.finished()) orch.Abort(c.name(), DiedDuringRun(c));
+          }
+        }
         orch.Poll(now);
         if (SignalGuard::caught() != 0 && !orch.finished()) {
           orch.Abort("launcher", "interrupted by " + SignalName(SignalGuard::caught()));
@@ -130,10 +153,34 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
           Progress(opt.quiet, orch.sim_utime(), scenario.duration_utime, orch.wall_s());
           next_progress = now + std::chrono::seconds(1);
         }
-      },
-      [&] { return orch.finished(); }, std::chrono::hours(24), 0);
+      };
+  if (!bridge) {
+    runtime::RunLoop(bus, poll, [&] { return orch.finished(); }, std::chrono::hours(24), 0);
+  } else {
+    // RunLoop's turn (one message, then every Poll), except that an idle turn
+    // while a controller owes a COMMAND sleeps on the wire (at most until the
+    // next timer, 1 ms) instead of spinning: the controller, another process,
+    // then gets the core at once.
+    while (!orch.finished()) {
+      const int n = bus.HandleOnce(0);
+      const auto now = WallClock::now();
+      poll(now);
+      if (n == 0 && bridge->owed()) bridge->WaitForWire(std::min(bus.TakeWake(), now + std::chrono::milliseconds(1)));
+    }
+  }
   // Let the nodes see RUN_END (the queue delivers in order).
   for (int i = 0; i < 16 && bus.HandleOnce(0) > 0; ++i) {
+  }
+  if (bridge) {
+    bridge->Finish();
+    // Controllers exit on the run's end; give them a moment, then stop them.
+    const auto end = WallClock::now() + std::chrono::seconds(3);
+    for (auto& c : controllers) {
+      while (!c.Reap() && WallClock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      c.Stop(500);
+      out.exits.push_back({c.name(), WIFEXITED(c.status()) ? WEXITSTATUS(c.status()) : -1,
+                           WIFSIGNALED(c.status()) ? WTERMSIG(c.status()) : 0, ""});
+    }
   }
   out.signal = SignalGuard::caught();
   out.orchestrator_json = orchestrator::OrchestratorJson(orch);
@@ -172,6 +219,7 @@ std::vector<std::string> OrchestratorCommand(const Plan& plan, const runtime::Sc
                                    "--duration-s", std::to_string(static_cast<double>(op.duration_utime) * 1e-6),
                                    "--max-window-s", std::to_string(static_cast<double>(op.max_window_utime) * 1e-6),
                                    "--hard-timeout-s", std::to_string(scenario.hard_timeout_s),
+                                   "--start-timeout-s", std::to_string(static_cast<double>(op.start_timeout.count()) * 1e-6),
                                    "--resend-ms", std::to_string(scenario.resend_ms),
                                    "--rtf", opt.rtf > 0 ? std::to_string(opt.rtf) : "max",
                                    "--report", report};
@@ -211,15 +259,23 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
   runtime::Bus control(plan.ctx.bus);  // the launcher's own sends: aborts
 
   std::vector<ChildProcess> children;
+  std::vector<std::string> hosts;  // of each child
   ChildProcess orch;
   std::string abort_culprit, abort_reason;
   try {
     for (const auto& n : plan.specs) {
+      if (n.kind == "external-controller") continue;  // started from its command below, or by hand
       children.emplace_back(n.name, CommandFor(n, scenario, plan.ctx), dir + "/" + n.name + ".log");
+      hosts.push_back(n.host);
     }
     orch = ChildProcess("orchestrator", OrchestratorCommand(plan, scenario, opt, report), dir + "/orchestrator.log");
+    for (auto& c : StartControllerCommands(plan.specs, scenario, plan.ctx)) {
+      children.push_back(std::move(c));
+      hosts.push_back("");  // a controller's command runs on this machine
+    }
   } catch (const std::exception& e) {
     for (auto& c : children) c.Stop(200);
+    orch.Stop(200);
     throw;
   }
   // The recorder is off the critical path (grant -> state -> command ->
@@ -230,6 +286,8 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
   const auto t_start = WallClock::now();
   auto next_progress = t_start + std::chrono::seconds(1);
   auto next_abort = t_start;
+  ControllerWait wait(plan.specs, scenario, plan.ctx, plan.op.start_timeout, opt.quiet, t_start);
+  CommandWatch watch(plan.ctx.bus, &wait);
   WallClock::time_point give_up{WallClock::time_point::max()};
   while (!orch.Reap()) {
     // Record in bursts: drain what is queued, then sleep 1 ms; the
@@ -237,19 +295,23 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
     drain(0);
     std::this_thread::sleep_for(std::chrono::microseconds(1000));
     const auto now = WallClock::now();
+    watch.Poll(now);
+    wait.Poll(now);
     if (SignalGuard::caught() != 0 && abort_reason.empty()) {
       out.signal = SignalGuard::caught();
       abort_culprit = "launcher";
       abort_reason = "interrupted by " + SignalName(out.signal);
       give_up = now + std::chrono::seconds(3);
     }
-    // A child that dies before the run ends aborts it at once, named.
+    // A child that dies before the run ends aborts it at once, named. One
+    // that exits on the run's RUN_END (a controller, a node) is done: the
+    // recorder heard that RUN_END when the child did.
     for (auto& c : children) {
       if (!c.exited() && c.Reap() && abort_reason.empty()) {
+        drain(0);
+        if (recorder && recorder->run_ended()) continue;
         abort_culprit = c.name();
-        abort_reason = "process '" + c.name() + "' (pid " + std::to_string(c.pid()) + ") " + c.DescribeExit() +
-                       " while the run was going on; last lines of " + fs::path(c.log_path()).filename().string() +
-                       ":\n" + c.LogTail(5);
+        abort_reason = DiedDuringRun(c);
         give_up = now + std::chrono::seconds(3);
       }
     }
@@ -300,7 +362,7 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
     out.exits.push_back({c.name(), WIFEXITED(c.status()) ? WEXITSTATUS(c.status()) : -1,
                          WIFSIGNALED(c.status()) ? WTERMSIG(c.status()) : 0, ""});
   }
-  for (std::size_t i = 0; i < plan.specs.size() && i < out.exits.size(); ++i) out.exits[i].host = plan.specs[i].host;
+  for (std::size_t i = 0; i < hosts.size() && i < out.exits.size(); ++i) out.exits[i].host = hosts[i];
   out.exits.push_back({"orchestrator", WIFEXITED(orch.status()) ? WEXITSTATUS(orch.status()) : -1,
                        WIFSIGNALED(orch.status()) ? WTERMSIG(orch.status()) : 0, ""});
   return out;
@@ -362,7 +424,9 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt_in, const
   Plan plan = MakePlan(scenario, opt, bin_dir, res.out_dir);
 
   PortBlock ports;
-  if (!opt.embedded) {
+  // An embedded run with external controllers bridges them to udpm.
+  const bool bridged = opt.embedded && !ExternalControllers(plan.specs).empty();
+  if (!opt.embedded || bridged) {
     // Isolation: a block of ports no other run on this host holds.
     if (opt.port_given) {
       ports = PortBlock::Take(plan.ctx.bus.group, plan.ctx.bus.base_port);
@@ -376,7 +440,7 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt_in, const
     }
     // Preflight: without a multicast route udpm fails or hangs; say so plainly.
     std::string why;
-    if (!runtime::UdpmSelfTest(plan.ctx.bus, 500, &why)) {
+    if (!runtime::UdpmSelfTest(WireConfig(plan.ctx.bus), 500, &why)) {
       res.exit_code = kExitEnvironment;
       res.status = "no-multicast";
       res.abort_reason = NoMulticastHelp(why);
@@ -388,7 +452,10 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt_in, const
   fs::copy_file(scenario.file, res.out_dir + "/scenario.yaml", fs::copy_options::overwrite_existing, ec);
   if (!opt.quiet) {
     std::cerr << "shoal: run " << plan.ctx.run_id << " ("
-              << (opt.embedded ? std::string("embedded")
+              << (opt.embedded ? std::string(bridged ? "embedded; external controllers on udpm://" + plan.ctx.bus.group +
+                                                           ":" + std::to_string(plan.ctx.bus.base_port) + "-" +
+                                                           std::to_string(plan.ctx.bus.base_port + 1 + runtime::kHashedPorts)
+                                                     : "embedded")
                                : "udpm://" + plan.ctx.bus.group + ":" + std::to_string(plan.ctx.bus.base_port) + "-" +
                                      std::to_string(plan.ctx.bus.base_port + 1 + runtime::kHashedPorts) +
                                      " ttl " + std::to_string(plan.ctx.bus.ttl))

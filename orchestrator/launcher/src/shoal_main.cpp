@@ -69,6 +69,11 @@ const char* kRunUsage =
     "                it runs at a watchable pace.\n"
     "  --view-port P the page's port (default 8765; 0 = any free port); --view-host H (127.0.0.1)\n"
 
+    "External controllers (docs/CONTROLLER.md): `controller: {command: CMD}` is started\n"
+    "by the run (its output in DIR/<vehicle>-controller.log); `controller: external` is\n"
+    "started by hand, before or after the run: window 0 waits for their first COMMAND\n"
+    "up to orchestrator.controller_start_timeout_s (60 s) and says what it waits for.\n"
+    "--embedded/--memq runs bridge them to udpm (then --lcm-url is their URL).\n"
     "Writes DIR/log.lcm (lcm-logplayer, lcm-spy), DIR/summary.json, DIR/<node>.log.\n"
     "Distributed runs take the first udpm port block no other run on this host holds\n"
     "(from 7667, 130 ports each; --lcm-port N forces one) and print it.\n"

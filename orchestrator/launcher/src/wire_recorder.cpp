@@ -77,6 +77,8 @@ void WireRecorder::Write(const std::string& channel, const std::uint8_t* data, s
   if (channel == "SHOAL_GRANT") {
     shoal::grant_t g;
     if (g.decode(data, 0, static_cast<int>(size)) >= 0) last_grant_t0_ = g.t0_utime;
+  } else if (channel == "SHOAL_RUN_END") {
+    run_ended_ = true;  // the run's own (Datagram dropped other runs' already)
   }
 }
 

@@ -144,9 +144,10 @@ static unsigned port_offset_for(const char* channel) { return (unsigned)shoal_po
 
 static void usage(void) {
   fprintf(stderr,
-          "usage: shoal-c-controller --vehicle NAME [--prop-omega RADPS] [--heading-deg DEG]\n"
+          "usage: shoal-c-controller --vehicle NAME [--run-id ID] [--prop-omega RADPS] [--heading-deg DEG]\n"
           "                          [--lcm-group ADDR] [--lcm-port N] [--lcm-ttl N] [--lcm-url URL]\n"
           "A minimal Shoal controller in C: constant propeller, heading hold, level pitch.\n"
+          "  --run-id ID         answer only this run (default: the run of the first STATE)\n"
           "  --prop-omega RADPS  propeller speed (default 31.4 = 300 rpm, ~1 m/s on Tethys)\n"
           "  --heading-deg DEG   heading to hold (default: the first yaw seen)\n"
           "  --lcm-url URL       one LCM URL for everything (default: Shoal's udpm port layout)\n");
@@ -169,6 +170,9 @@ int main(int argc, char** argv) {
       return 0;
     } else if (v && !strcmp(a, "--vehicle")) {
       vehicle = v;
+    } else if (v && !strcmp(a, "--run-id")) {
+      snprintf(c.run_id, sizeof c.run_id, "%s", v);
+      c.have_run = 1;
     } else if (v && !strcmp(a, "--prop-omega")) {
       c.prop_omega_radps = atof(v);
     } else if (v && !strcmp(a, "--heading-deg")) {

@@ -33,6 +33,7 @@ std::vector<std::string> MissionKeys(MissionKind k) {
 }
 
 MissionKind ParseMission(const ConfigNode& node) {
+  if (!node.Has("mission") && node.Has("command")) return MissionKind::kExternal;  // a controller Shoal starts
   if (!node.Has("mission")) node.Fail("mission", "required key is missing (one of: external, yoyo, waypoints, hold_depth, drift, hotbunk_sv, hotbunk_rv)");
   const std::string m = node.OneOf("mission", {"external", "yoyo", "waypoints", "hold_depth", "drift", "hotbunk_sv", "hotbunk_rv"}, "");
   if (m == "yoyo") return MissionKind::kYoyo;
@@ -49,7 +50,11 @@ void CheckKeys(const ConfigNode& node, MissionKind k) {
   std::vector<std::string> allowed(std::begin(kCommonKeys), std::end(kCommonKeys));
   const auto mk = MissionKeys(k);
   allowed.insert(allowed.end(), mk.begin(), mk.end());
-  if (k == MissionKind::kExternal) allowed = {"mission"};
+  if (k == MissionKind::kExternal) allowed = {"mission", "command"};
+  if (k != MissionKind::kExternal && node.Has("command")) {
+    node.Fail("command", std::string("starts an external controller; mission '") + MissionName(k) +
+                             "' is built in (drop `mission:` or `command:`)");
+  }
   for (const auto& kv : node.yaml()) {
     const std::string key = kv.first.as<std::string>();
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
@@ -138,7 +143,13 @@ ControllerConfig LoadControllerConfig(const ConfigNode& node) {
   node.RequireMap();
   c.mission = ParseMission(node);
   CheckKeys(node, c.mission);
-  if (c.mission == MissionKind::kExternal) return c;
+  if (c.mission == MissionKind::kExternal) {
+    if (node.yaml()["command"].IsDefined()) {
+      c.command = node.String("command");
+      if (c.command.find_first_not_of(" \t") == std::string::npos) node.Fail("command", "is empty");
+    }
+    return c;
+  }
 
   if (auto g = node.OptionalChild("gains")) c.gains = ParseGains(*g, c.gains);
   c.surface_depth_m = node.Double("surface_depth_m", 0.05, 5.0, c.surface_depth_m);

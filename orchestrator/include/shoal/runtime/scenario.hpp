@@ -58,6 +58,9 @@ struct Scenario {
   std::int64_t max_window_utime{200'000};  // longest window when nothing needs a sync, us
   std::int64_t substep_utime{20'000};      // physics substep, us
   double hard_timeout_s{3.0};
+  // Window 0's timeout when a vehicle has an external controller: the run
+  // waits this long for the controllers' first COMMANDs (docs/CONTROLLER.md).
+  double controller_start_timeout_s{60.0};
   double resend_ms{20.0};
   std::string remote_shell{"ssh {host}"};  // template for starting nodes on other hosts
   WorldSpec world;

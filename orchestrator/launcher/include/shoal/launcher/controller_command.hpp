@@ -1,12 +1,14 @@
 #pragma once
 // A controller Shoal starts from a command template (docs/REPLAY.md,
-// "Controller command"): `shoal replay --controller CMD` uses it for a
-// controller under test, and scenario controllers can use it the same way.
+// "Controller command"; docs/CONTROLLER.md, "Starting a controller"):
+// `shoal replay --controller CMD` uses it for a controller under test, and
+// `shoal run` for a scenario's `controller: {command: ...}`.
 //
 // The template is run with /bin/sh -c after its placeholders are replaced:
 //   {vehicle}      the vehicle the controller drives
 //   {run_id}       the run id its STATEs carry
 //   {scenario}     the scenario file (the controller may read its section)
+//   {state_channel} {command_channel}   <vehicle>.STATE, <vehicle>.COMMAND
 //   {bus_flags}    --lcm-group G --lcm-port P --lcm-ttl T (Shoal's own flags)
 //   {lcm_group} {lcm_port} {lcm_ttl}   the same, one by one
 //   {state_url}    the LCM URL that carries <vehicle>.STATE
@@ -41,6 +43,9 @@ std::map<std::string, std::string> ControllerPlaceholders(const ControllerComman
 // Throws std::invalid_argument naming an unknown or unavailable placeholder,
 // or an unmatched brace.
 std::string ExpandControllerCommand(const std::string& command_template, const ControllerCommandContext& c);
+
+// The udpm URL that carries `channel` (the bus's one URL in single-URL mode).
+std::string ChannelUrl(const runtime::BusConfig& bus, const std::string& channel);
 
 // Quotes a word for /bin/sh when it needs it.
 std::string ShellQuote(const std::string& word);

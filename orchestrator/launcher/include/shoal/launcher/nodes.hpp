@@ -33,12 +33,15 @@ class EmbeddedNode {
 
 struct NodeSpec {
   std::string name;            // unique in the run
-  std::string kind;            // "test", "vehicle", "controller", "environment", "acoustics"
+  std::string kind;            // "test", "vehicle", "controller", "environment", "acoustics",
+                               // "external-controller" (no argv, no make: see external_controllers.hpp)
   bool participant{true};      // takes part in the time protocol (controllers do not)
   std::string host;            // "" = this machine
   std::vector<std::string> outputs;  // channels it produces that participants wait on (names it in a wait chain)
   std::vector<std::string> argv;  // distributed: executable (relative to bin_dir) and arguments
   std::function<std::unique_ptr<EmbeddedNode>(runtime::Bus&)> make;  // embedded
+  std::string vehicle;         // controllers: the vehicle they drive
+  std::string command;         // external controllers: the command template Shoal starts ("" = by hand)
 };
 
 using NodeSpecBuilder = std::function<std::vector<NodeSpec>(const runtime::Scenario&, const RunContext&)>;

@@ -50,6 +50,7 @@ class WireRecorder {
   const runtime::UdpmWireStats& wire_stats() const { return wire_.stats(); }
   std::size_t pending_bytes() const { return wire_.pending_bytes(); }
   std::int64_t last_grant_t0_utime() const { return last_grant_t0_; }
+  bool run_ended() const { return run_ended_; }  // the run's SHOAL_RUN_END was recorded
 
  private:
   void Datagram(const std::uint8_t* p, std::size_t n, std::uint64_t sender);
@@ -62,6 +63,7 @@ class WireRecorder {
   std::string run_id_;
   long events_{0}, foreign_{0};
   std::int64_t last_grant_t0_{0};
+  bool run_ended_{false};
   RecorderTap tap_;
 };
 

@@ -63,6 +63,10 @@ enum class StationMode { kDrift, kCircle };
 
 struct ControllerConfig {
   MissionKind mission{MissionKind::kExternal};
+  // External only: the shell command `shoal run` starts the controller with
+  // (its placeholders: docs/CONTROLLER.md, "Starting a controller"); "" = the
+  // user starts it by hand.
+  std::string command;
   ControlGains gains;
 
   // Common to every mission.
@@ -123,7 +127,9 @@ struct ControllerConfig {
 };
 
 // `node` is a vehicle's `controller:` value: a mapping with `mission:` and
-// that mission's keys, or the scalar `external`. Throws runtime::ConfigError.
+// that mission's keys, a mapping with `command:` (an external controller
+// Shoal starts; `mission: external` optional), or the scalar `external`.
+// Throws runtime::ConfigError.
 ControllerConfig LoadControllerConfig(const runtime::ConfigNode& node);
 
 // Everything a controller process needs from a scenario for one vehicle.
