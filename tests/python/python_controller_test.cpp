@@ -68,10 +68,10 @@ TEST(PythonClient, TheCirclingYoyoPassesYoyoYamlDistributed) {
 }
 
 // The same controller launched by Shoal from the scenario's `command:`
-// (docs/CONTROLLER.md, "Starting a controller"), distributed and embedded
-// (where the run bridges its channels to udpm): both pass, with equal state
-// digests.
-TEST(PythonClient, TheYoyoLaunchedByShoalPassesDistributedAndEmbeddedWithEqualDigests) {
+// (docs/CONTROLLER.md, "Starting a controller"), distributed, embedded and
+// memq (where the run bridges its channels to udpm): all pass, with equal
+// state digests.
+TEST(PythonClient, TheYoyoLaunchedByShoalPassesInEveryModeWithEqualDigests) {
   if (!testing::IsRoot()) GTEST_SKIP() << "needs the private namespace of scripts/test";
   TempDir dir;
   std::string y = ReadFile(ExternalYoyo(dir.path()));
@@ -80,7 +80,7 @@ TEST(PythonClient, TheYoyoLaunchedByShoalPassesDistributedAndEmbeddedWithEqualDi
                              "/examples/yoyo_controller.py --vehicle {vehicle} --run-id {run_id} {bus_flags}\"}");
   testing::WriteFile(dir.path() + "/yoyo_cmd.yaml", y);
   std::string first;
-  for (const std::string mode : {"", "--embedded"}) {
+  for (const std::string mode : {"", "--embedded", "--memq"}) {
     SCOPED_TRACE(mode);
     const std::string run = dir.path() + "/run" + mode;
     const auto r = RunCmd(ShoalBin() + " run " + dir.path() + "/yoyo_cmd.yaml --quiet " + mode + " --out " + run);
