@@ -46,6 +46,12 @@ TEST(ControllerConfig, LoadsYoyoInDegreesAndExternal) {
   EXPECT_NEAR(y.yoyo_rudder_rad, 0.15708, 1e-5);
   EXPECT_EQ(LoadControllerConfig(Node("external")).mission, MissionKind::kExternal);
   EXPECT_EQ(LoadControllerConfig(Node("mission: external")).mission, MissionKind::kExternal);
+  // An external controller Shoal starts: `command:`, with or without `mission: external`.
+  const ControllerConfig cmd = LoadControllerConfig(Node("command: ctl --vehicle {vehicle}\n"));
+  EXPECT_EQ(cmd.mission, MissionKind::kExternal);
+  EXPECT_EQ(cmd.command, "ctl --vehicle {vehicle}");
+  EXPECT_EQ(LoadControllerConfig(Node("mission: external\ncommand: ctl\n")).command, "ctl");
+  EXPECT_EQ(LoadControllerConfig(Node("external")).command, "");  // started by hand
   const ControllerConfig w = LoadControllerConfig(Node(
       "mission: waypoints\nwaypoints:\n  - {lat_deg: 36.8, lon_deg: -121.9, depth_m: 5}\n  - {lat_deg: 36.9, lon_deg: -121.9}\n"));
   ASSERT_EQ(w.waypoints.size(), 2u);

@@ -88,6 +88,18 @@ TEST(SingleUrl, OneUrlCarriesEveryChannel) {
             (std::vector<std::string>{"--lcm-group", "239.255.76.67", "--lcm-port", "7700", "--lcm-ttl", "0"}));
 }
 
+// A node given --lcm-url is pinned to its run like one given the port map
+// (it once returned before reading --run-id), and an embedded run keeps the
+// URL for the external controllers it bridges (docs/CONTROLLER.md).
+TEST(SingleUrl, TheUrlKeepsTheRunIdAndServesEmbeddedBridges) {
+  const auto c = FromFlags({"--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "--run-id", "r1"});
+  EXPECT_EQ(c.run_id, "r1");
+  const auto e = FromFlags({"--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "--embedded"});
+  EXPECT_TRUE(e.embedded);
+  EXPECT_FALSE(e.single_url());  // the in-process bus has no wire
+  EXPECT_EQ(e.url, "udpm://239.255.76.67:7667?ttl=0");
+}
+
 TEST(SingleUrl, BadUrlsAreRejectedWithTheReason) {
   auto why = [](std::vector<std::string> flags) {
     try {
@@ -105,7 +117,7 @@ TEST(SingleUrl, BadUrlsAreRejectedWithTheReason) {
   EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667?tll=0"}).find("unknown option 'tll'"), std::string::npos);
   EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667", "--lcm-port", "7000"}).find("give it alone"),
             std::string::npos);
-  EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667", "--embedded"}).find("distributed runs"), std::string::npos);
+  EXPECT_EQ(why({"--lcm-url", "udpm://239.255.76.67:7667", "--embedded"}), "accepted");  // the external controllers' URL
   EXPECT_EQ(why({"--lcm-url", "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"}), "accepted");
 }
 
