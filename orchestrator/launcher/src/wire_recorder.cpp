@@ -80,6 +80,8 @@ void WireRecorder::Write(const std::string& channel, const std::uint8_t* data, s
       last_grant_t0_ = g.t0_utime;
       last_grant_t1_ = g.t1_utime;
     }
+  } else if (channel == "SHOAL_RUN_END") {
+    run_ended_ = true;  // the run's own (Datagram dropped other runs' already)
   } else if (size >= 16 && watched_.count(channel) != 0) {
     // Shoal's messages begin with (fingerprint, int64 utime): the stamp, big-endian.
     std::int64_t utime = 0;

@@ -55,6 +55,7 @@ class WireRecorder {
   // Remember the stamps recorded on `channel` (a stamped stream), for Recorded.
   void Watch(const std::string& channel) { watched_[channel]; }
   bool Recorded(const std::string& channel, std::int64_t utime) const;
+  bool run_ended() const { return run_ended_; }  // the run's SHOAL_RUN_END was recorded
 
  private:
   void Datagram(const std::uint8_t* p, std::size_t n, std::uint64_t sender);
@@ -68,6 +69,7 @@ class WireRecorder {
   long events_{0}, foreign_{0};
   std::int64_t last_grant_t0_{0}, last_grant_t1_{0};
   std::map<std::string, std::set<std::int64_t>> watched_;  // channel -> stamps recorded
+  bool run_ended_{false};
   RecorderTap tap_;
 };
 
