@@ -18,7 +18,8 @@ const char* kServeUsage =
     "(ENV.POINTCLOUD_REQUEST -> ENV.POINTCLOUD) as participant 'environment' until the run ends.\n"
     "  --scenario FILE     scenario YAML (ocean data path relative to it)\n"
     "  --run-id ID         run identifier; requests of other runs are ignored\n"
-    "  --resend-ms MS      protocol retransmission timer (default: the scenario's resend_ms)\n";
+    "  --resend-ms MS      protocol retransmission timer (default: the scenario's resend_ms)\n"
+    "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n";
 
 int Serve(const std::vector<std::string>& args, std::ostream& /*out*/, std::ostream& err) {
   std::vector<std::string> storage{"shoal-environment"};
@@ -27,7 +28,8 @@ int Serve(const std::vector<std::string>& args, std::ostream& /*out*/, std::ostr
   for (std::string& s : storage) argv.push_back(s.data());
   try {
     const runtime::Args a(static_cast<int>(argv.size()), argv.data());
-    const auto unknown = a.Unknown({"scenario", "run-id", "resend-ms", "lcm-group", "lcm-port", "lcm-ttl"});
+    const auto unknown = a.Unknown({"scenario", "run-id", "resend-ms", "lcm-group", "lcm-port", "lcm-ttl", "lcm-url",
+                                 "orchestrator-timeout-s"});
     if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
     if (!a.positional().empty()) throw std::invalid_argument("unexpected argument '" + a.positional().front() + "'");
     if (a.Get("scenario").empty() || a.Get("run-id").empty()) {
@@ -48,9 +50,14 @@ int Serve(const std::vector<std::string>& args, std::ostream& /*out*/, std::ostr
     if (scenario.world.tiles_from_server) {
       err << "shoal-environment: serving bathymetry tiles from " << scenario.Resolve(scenario.world.bathymetry) << "\n";
     }
+    const runtime::RunWatch watch(bus, a);
     const bool ok = runtime::RunLoop(
-        bus, [&](runtime::WallClock::time_point now) { node.Poll(now); }, [&] { return node.ended(); },
-        std::chrono::seconds(30));
+        bus, [&](runtime::WallClock::time_point now) { node.Poll(now); },
+        [&] { return node.ended() || watch.lost(); }, std::chrono::seconds(30));
+    if (watch.lost()) {
+      err << "shoal-environment serve: " << watch.Describe() << "\n";
+      return 4;
+    }
     if (!ok) {
       err << "shoal-environment serve: no traffic for 30 s; the orchestrator is gone\n";
       return 4;

@@ -5,8 +5,14 @@
 #include <iostream>
 #include <sstream>
 
-#include "shoal/runtime/config.hpp"
+#include <shoal/abort_t.hpp>
+#include <shoal/grant_t.hpp>
+#include <shoal/heartbeat_t.hpp>
+#include <shoal/run_end_t.hpp>
+
 #include <stdexcept>
+
+#include "shoal/runtime/config.hpp"
 
 namespace shoal::runtime {
 
@@ -130,10 +136,19 @@ void ApplyLcmUrl(const std::string& url, BusConfig* c) {
     while (std::getline(opts, opt, '&')) {
       const auto eq = opt.find('=');
       const std::string key = opt.substr(0, eq), value = eq == std::string::npos ? "" : opt.substr(eq + 1);
-      if (key == "ttl" && (value == "0" || value == "1")) {
-        c->ttl = value == "1" ? 1 : 0;
-      } else if (key == "ttl") {
-        throw std::invalid_argument(bad + "ttl must be 0 or 1 (Shoal never sends beyond the LAN)");
+      if (key == "ttl") {
+        std::size_t n = 0;
+        int ttl = -1;
+        try {
+          ttl = std::stoi(value, &n);
+        } catch (const std::exception&) {
+          n = 0;
+        }
+        if (n == 0 || n != value.size() || ttl < 0 || ttl > kMaxTtl) {
+          throw std::invalid_argument(bad + "ttl must be an integer in [0, " + std::to_string(kMaxTtl) +
+                                      "] (0 this host, 1 the LAN, more for multicast routers)");
+        }
+        c->ttl = ttl;
       } else if (key != "recv_buf_size") {
         throw std::invalid_argument(bad + "unknown option '" + key + "' (udpm options: ttl, recv_buf_size)");
       }
@@ -163,8 +178,9 @@ BusConfig BusConfigFromArgs(const Args& a) {
   if (c.base_port < 1024 || c.base_port > 65535 - 2 - kHashedPorts) {
     throw std::invalid_argument("--lcm-port must be in [1024, " + std::to_string(65535 - 2 - kHashedPorts) + "]");
   }
-  if (c.ttl < 0 || c.ttl > 1) {
-    throw std::invalid_argument("--lcm-ttl must be 0 or 1 (Shoal never sends beyond the LAN)");
+  if (c.ttl < 0 || c.ttl > kMaxTtl) {
+    throw std::invalid_argument("--lcm-ttl must be in [0, " + std::to_string(kMaxTtl) +
+                                "] (0 this host, 1 the LAN, more for multicast routers)");
   }
   return c;
 }
@@ -193,7 +209,7 @@ int RunNodeMain(const char* program, const char* usage, int argc, char** argv, s
       std::cout << usage << kBusFlagsHelp;
       return 0;
     }
-    known.insert(known.end(), {"lcm-group", "lcm-port", "lcm-ttl", "lcm-url"});
+    known.insert(known.end(), {"lcm-group", "lcm-port", "lcm-ttl", "lcm-url", "orchestrator-timeout-s"});
     const auto unknown = a.Unknown(known);
     if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
     return body(a);
@@ -207,6 +223,31 @@ int RunNodeMain(const char* program, const char* usage, int argc, char** argv, s
     std::cerr << program << ": " << e.what() << "\n";
     return is_bad_input && is_bad_input(e) ? 2 : 3;
   }
+}
+
+RunWatch::RunWatch(Bus& bus, const Args& a)
+    : last_heard_(std::make_shared<WallClock::time_point>(WallClock::now())) {
+  const double s = a.GetDouble("orchestrator-timeout-s", 0.0);
+  if (s < 0.0 || s > 86400.0) throw std::invalid_argument("--orchestrator-timeout-s must be in [0, 86400] (0 = off)");
+  timeout_ = std::chrono::milliseconds(static_cast<long long>(s * 1e3));
+  if (timeout_.count() == 0 || bus.config().embedded) return;
+  // The handlers outlive this object (the bus owns them): they share the time.
+  auto heard = last_heard_;
+  const auto note = [heard](const auto&, const std::string&) { *heard = WallClock::now(); };
+  bus.Subscribe<shoal::grant_t>("SHOAL_GRANT", note);
+  bus.Subscribe<shoal::heartbeat_t>("SHOAL_ALIVE", note);
+  bus.Subscribe<shoal::run_end_t>("SHOAL_RUN_END", note);
+  bus.Subscribe<shoal::abort_t>("SHOAL_ABORT", note);
+}
+
+bool RunWatch::lost() const { return timeout_.count() > 0 && WallClock::now() - *last_heard_ > timeout_; }
+
+std::string RunWatch::Describe() const {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f", static_cast<double>(timeout_.count()) * 1e-3);
+  return std::string("no word from the orchestrator for ") + b +
+         " s (no grant, SHOAL_ALIVE or run end): the launcher, its remote shell or the orchestrator is gone; "
+         "exiting";
 }
 
 bool RunLoop(Bus& bus, const std::function<void(WallClock::time_point)>& poll,

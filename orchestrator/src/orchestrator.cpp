@@ -39,7 +39,23 @@ void Orchestrator::Flush() {
 void Orchestrator::Poll(WallClock::time_point now) {
   s_.Tick(now);
   Flush();
+  Alive(now);
   bus_.WakeBy(s_.next_deadline());
+}
+
+void Orchestrator::Alive(WallClock::time_point now) {
+  if (alive_every_.count() <= 0 || finished()) return;
+  if (now >= next_alive_) {
+    shoal::heartbeat_t h{};
+    h.utime = s_.sim_utime();
+    h.run_id = s_.params().run_id;
+    h.sender = "orchestrator";
+    h.seq = alive_seq_++;
+    h.window = s_.windows() - 1;
+    bus_.Publish("SHOAL_ALIVE", h);
+    next_alive_ = now + alive_every_;
+  }
+  bus_.WakeBy(next_alive_);
 }
 
 void Orchestrator::Abort(const std::string& culprit, const std::string& reason) {

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
         }
         runtime::Bus bus(runtime::BusConfigFromArgs(a));
         orchestrator::Orchestrator orch(bus, p);
+        orch.SetAliveEvery(std::chrono::milliseconds(runtime::kAliveEveryMs));  // nodes' run watch
         runtime::RunLoop(
             bus, [&](auto now) { orch.Poll(now); }, [&] { return orch.finished(); }, std::chrono::hours(24));
         // Linger a little, repeating the run end: on a lossy network a

@@ -96,6 +96,55 @@ std::vector<FaultSpec> ParseFaults(const ConfigNode& list) {
   return out;
 }
 
+std::map<std::string, HostSpec> ParseHosts(const ConfigNode& hosts) {
+  hosts.RequireMap();
+  std::map<std::string, HostSpec> out;
+  for (const auto& kv : hosts.yaml()) {
+    const std::string name = kv.first.as<std::string>();
+    const ConfigNode h = hosts.Child(name);
+    h.RequireMap();
+    h.AllowKeys({"remote_shell", "bin_dir", "workdir", "env"});
+    HostSpec spec;
+    spec.remote_shell = h.String("remote_shell", "");
+    spec.bin_dir = h.String("bin_dir", "");
+    spec.workdir = h.String("workdir", "");
+    if (auto env = h.OptionalChild("env")) {
+      env->RequireMap();
+      for (const auto& e : env->yaml()) {
+        const std::string var = e.first.as<std::string>();
+        if (var.empty() || var.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
+                               std::string::npos || (var[0] >= '0' && var[0] <= '9')) {
+          env->Fail(var, "is not an environment variable name (letters, digits, '_')");
+        }
+        if (!e.second.IsScalar()) env->Fail(var, "must be a string");
+        spec.env.emplace_back(var, e.second.Scalar());
+      }
+    }
+    out[name] = std::move(spec);
+  }
+  return out;
+}
+
+std::map<std::string, std::string> ParsePlacement(const ConfigNode& placement) {
+  placement.RequireMap();
+  std::map<std::string, std::string> out;
+  for (const auto& kv : placement.yaml()) {
+    const std::string node = kv.first.as<std::string>();
+    if (!kv.second.IsScalar() && !kv.second.IsNull()) placement.Fail(node, "must be a host name");
+    const std::string host = kv.second.IsNull() ? "" : kv.second.Scalar();
+    out[node] = host == "local" ? "" : host;
+  }
+  return out;
+}
+
+void CheckRemoteShell(const ConfigNode& n, const std::string& key, const std::string& t) {
+  if (t.find("{host}") == std::string::npos) n.Fail(key, "must contain {host}");
+  if (t.find("{cmd}") == std::string::npos && t.find("{cmd_quoted}") == std::string::npos) {
+    n.Fail(key, "must contain {cmd} (the node's command line as one word, e.g. 'ssh {host} {cmd}' or "
+                "'ip netns exec {host} sh -c {cmd}'; docs/MULTIHOST.md)");
+  }
+}
+
 }  // namespace
 
 std::vector<FaultSpec> Scenario::FaultsFor(const std::string& vehicle, std::initializer_list<const char*> kinds) const {
@@ -117,7 +166,7 @@ std::string Scenario::Resolve(const std::string& relative) const {
 Scenario ParseScenario(const ConfigNode& root) {
   root.AllowKeys({"name", "description", "seed", "duration_s", "window_s", "max_window_s", "substep_s",
                   "world", "orchestrator", "participants", "vehicles", "acoustics", "environment",
-                  "faults", "assertions", "tags"});
+                  "faults", "assertions", "tags", "placement", "hosts"});
   Scenario s;
   s.file = root.file();
   const auto slash = s.file.find_last_of('/');
@@ -140,14 +189,21 @@ Scenario ParseScenario(const ConfigNode& root) {
   }
   if (s.max_window_utime < s.window_utime) root.Fail("max_window_s", "must be at least window_s");
   if (auto o = root.OptionalChild("orchestrator")) {
-    o->AllowKeys({"hard_timeout_s", "resend_ms", "remote_shell"});
+    o->AllowKeys({"hard_timeout_s", "resend_ms", "remote_shell", "orphan_s", "lcm_ttl"});
     s.hard_timeout_s = o->Double("hard_timeout_s", 0.05, 600.0, s.hard_timeout_s);
     s.resend_ms = o->Double("resend_ms", 0.1, 10000.0, s.resend_ms);
     s.remote_shell = o->String("remote_shell", s.remote_shell);
-    if (s.remote_shell.find("{host}") == std::string::npos) {
-      o->Fail("remote_shell", "must contain {host}");
+    CheckRemoteShell(*o, "remote_shell", s.remote_shell);
+    s.orphan_s = o->Double("orphan_s", 1.0, 3600.0, s.orphan_s);
+    s.lcm_ttl = static_cast<int>(o->Int("lcm_ttl", 0, kMaxTtl, -1));
+  }
+  if (auto h = root.OptionalChild("hosts")) {
+    s.hosts = ParseHosts(*h);
+    for (const auto& [name, spec] : s.hosts) {
+      if (!spec.remote_shell.empty()) CheckRemoteShell(h->Child(name), "remote_shell", spec.remote_shell);
     }
   }
+  if (auto p = root.OptionalChild("placement")) s.placement = ParsePlacement(*p);
   if (auto w = root.OptionalChild("world")) s.world = ParseWorld(*w);
   if (auto p = root.OptionalChild("participants")) s.test_participants = ParseParticipants(*p);
   if (auto f = root.OptionalChild("faults")) s.faults = ParseFaults(*f);

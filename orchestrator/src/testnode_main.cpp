@@ -29,13 +29,18 @@ int main(int argc, char** argv) {
                                static_cast<std::uint64_t>(a.GetInt("seed", 1)), a.GetInt("work-us", 0), timing,
                                !a.Flag("sync-only"));
         const long long stop_after = a.GetInt("stop-after-window", -1);
+        const runtime::RunWatch watch(bus, a);
         const bool ok = runtime::RunLoop(
             bus,
             [&](auto now) {
               node.Poll(now);
               if (stop_after >= 0 && node.participant().stats().windows > stop_after) std::_Exit(9);
             },
-            [&] { return node.participant().ended(); }, std::chrono::seconds(30));
+            [&] { return node.participant().ended() || watch.lost(); }, std::chrono::seconds(30));
+        if (watch.lost()) {
+          std::cerr << "shoal-testnode " << a.Get("name") << ": " << watch.Describe() << "\n";
+          return 4;
+        }
         if (!ok) {
           std::cerr << "shoal-testnode " << a.Get("name") << ": no traffic for 30 s; the orchestrator is gone\n";
           return 4;

@@ -184,7 +184,7 @@ TEST_F(Distributed, ParticipantsOnTwoHostsOverAVethBridge) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   testing::WriteFile(dir_.path() + "/hosts.yaml",
                      "name: hosts\nseed: 11\nduration_s: 40\n"
-                     "orchestrator: {hard_timeout_s: 2.0, resend_ms: 10, remote_shell: 'ip netns exec {host}'}\n"
+                     "orchestrator: {hard_timeout_s: 2.0, resend_ms: 10, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
                      "participants:\n"
                      "  - {name: alpha, peers: [beta, gamma]}\n"
                      "  - {name: beta, peers: [alpha], host: " + b + "}\n"

@@ -101,7 +101,7 @@ TEST(SingleUrl, BadUrlsAreRejectedWithTheReason) {
   EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67"}).find("no port"), std::string::npos);
   EXPECT_NE(why({"--lcm-url", "udpm://10.0.0.1:7667"}).find("not an IPv4 multicast group"), std::string::npos);
   EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:80"}).find("not in [1024, 65535]"), std::string::npos);
-  EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667?ttl=5"}).find("ttl must be 0 or 1"), std::string::npos);
+  EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667?ttl=33"}).find("ttl must be an integer in [0, 32]"), std::string::npos);
   EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667?tll=0"}).find("unknown option 'tll'"), std::string::npos);
   EXPECT_NE(why({"--lcm-url", "udpm://239.255.76.67:7667", "--lcm-port", "7000"}).find("give it alone"),
             std::string::npos);

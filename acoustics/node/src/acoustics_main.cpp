@@ -11,6 +11,7 @@ const char* kUsage =
     "<vehicle>.NAV, delivers <vehicle>.ACOMMS each window, publishes ACOUSTICS.STATS.\n"
     "  --seed N        run seed (default: the scenario's seed)\n"
     "  --resend-ms MS  re-request a missing NAV after MS (default: the scenario's resend_ms)\n"
+    "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n"
     "exit codes: 0 run ended, 2 bad arguments or input, 3 runtime failure, 4 orchestrator gone\n";
 }
 
@@ -33,8 +34,14 @@ int main(int argc, char** argv) {
         timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(resend_ms * 1e3));
         runtime::Bus bus(runtime::BusConfigFromArgs(a));
         acoustics::AcousticsNode node(bus, scenario, a.Get("run-id"), static_cast<std::uint64_t>(seed), timing);
+        const runtime::RunWatch watch(bus, a);
         const bool ok = runtime::RunLoop(
-            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended() || watch.lost(); },
+            std::chrono::seconds(30));
+        if (watch.lost()) {
+          std::cerr << "shoal-acoustics: " << watch.Describe() << "\n";
+          return 4;
+        }
         if (!node.failure().empty()) {
           std::cerr << "shoal-acoustics: " << node.failure() << "\n";
           return 3;

@@ -160,6 +160,7 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   RunOptions o;
   o.quiet = true;
   o.bus = runtime::BusConfigFromArgs(a);
+  o.ttl_given = a.Has("lcm-ttl") || a.Has("lcm-url");
   std::string why;
   const bool udpm = runtime::UdpmSelfTest(o.bus, 500, &why);
   if (!udpm) std::cerr << NoMulticastHelp(why) << "(distributed rows skipped)\n";

@@ -92,8 +92,8 @@ void RequireSomethingToRun(const runtime::Scenario& s) {
   }
 }
 
-std::vector<std::string> Common(const std::string& exe, const runtime::Scenario& s, const RunContext& ctx) {
-  return {exe, "--scenario", s.file, "--run-id", ctx.run_id, "--seed", std::to_string(ctx.seed), "--resend-ms",
+std::vector<std::string> Common(const std::string& exe, const RunContext& ctx) {
+  return {exe, "--scenario", ctx.scenario_file, "--run-id", ctx.run_id, "--seed", std::to_string(ctx.seed), "--resend-ms",
           std::to_string(static_cast<double>(ctx.timing.resend_after.count()) / 1000.0)};
 }
 
@@ -106,7 +106,7 @@ std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunCont
     n.name = v.name;
     n.kind = "vehicle";
     n.host = v.host;
-    n.argv = Common("shoal-vehicle", s, ctx);
+    n.argv = Common("shoal-vehicle", ctx);
     n.argv.push_back("--name");
     n.argv.push_back(v.name);
     n.make = [&s, v, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedVehicle>(bus, s, v, ctx); };
@@ -120,7 +120,7 @@ std::vector<NodeSpec> EnvironmentNodeSpecs(const runtime::Scenario& s, const Run
   NodeSpec n;
   n.name = "environment";
   n.kind = "environment";
-  n.argv = {"shoal-environment", "serve", "--scenario", s.file, "--run-id", ctx.run_id, "--resend-ms",
+  n.argv = {"shoal-environment", "serve", "--scenario", ctx.scenario_file, "--run-id", ctx.run_id, "--resend-ms",
             std::to_string(static_cast<double>(ctx.timing.resend_after.count()) / 1000.0)};
   for (const auto& v : vehicle::ParseVehicles(s)) {
     n.outputs.push_back(v.name + ".ENV");
@@ -135,7 +135,7 @@ std::vector<NodeSpec> AcousticsNodeSpecs(const runtime::Scenario& s, const RunCo
   NodeSpec n;
   n.name = "acoustics";
   n.kind = "acoustics";
-  n.argv = Common("shoal-acoustics", s, ctx);
+  n.argv = Common("shoal-acoustics", ctx);
   n.make = [&s, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedAcoustics>(bus, s, ctx); };
   return {n};
 }
@@ -149,8 +149,9 @@ std::vector<NodeSpec> ControllerNodeSpecs(const runtime::Scenario& s, const RunC
     n.kind = "controller";
     n.participant = false;  // an external LCM client: STATE in, COMMAND out
     n.host = v.host;
+    n.follows = v.name;
     // Pinned to this run: a controller never adopts another run's STATEs.
-    n.argv = {"shoal-controller", "--scenario", s.file, "--vehicle", v.name, "--run-id", ctx.run_id};
+    n.argv = {"shoal-controller", "--scenario", ctx.scenario_file, "--vehicle", v.name, "--run-id", ctx.run_id};
     n.outputs = {v.name + ".COMMAND"};
     const std::string name = v.name;
     n.make = [&s, name, ctx](runtime::Bus& bus) { return std::make_unique<EmbeddedController>(bus, s, name, ctx); };

@@ -55,39 +55,42 @@ std::map<std::string, std::string> ControllerPlaceholders(const ControllerComman
   return p;
 }
 
-std::string ExpandControllerCommand(const std::string& t, const ControllerCommandContext& c) {
-  const auto values = ControllerPlaceholders(c);
+std::string ExpandTemplate(const std::string& t, const std::map<std::string, std::string>& values,
+                           const std::string& what, const std::map<std::string, std::string>& hints) {
   std::string out;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (t.compare(i, 2, "{{") == 0 || t.compare(i, 2, "}}") == 0) {
       out += t[i++];
       continue;
     }
-    if (t[i] == '}') throw std::invalid_argument("controller command: unmatched '}' at character " + std::to_string(i + 1));
+    if (t[i] == '}') throw std::invalid_argument(what + ": unmatched '}' at character " + std::to_string(i + 1));
     if (t[i] != '{') {
       out += t[i];
       continue;
     }
     const auto end = t.find('}', i);
     if (end == std::string::npos) {
-      throw std::invalid_argument("controller command: unmatched '{' at character " + std::to_string(i + 1));
+      throw std::invalid_argument(what + ": unmatched '{' at character " + std::to_string(i + 1));
     }
     const std::string name = t.substr(i + 1, end - i - 1);
     const auto it = values.find(name);
     if (it == values.end()) {
       std::string known;
       for (const auto& [k, v] : values) known += (known.empty() ? "{" : ", {") + k + "}";
-      throw std::invalid_argument(
-          "controller command: unknown placeholder {" + name + "}" +
-          (name == "lcm_url" ? " (only with --lcm-url: the port map has no single URL; use {state_url}, "
-                               "{command_url}, {control_url} or {bus_flags})"
-                             : "") +
-          "; known: " + known);
+      const auto hint = hints.find(name);
+      throw std::invalid_argument(what + ": unknown placeholder {" + name + "}" +
+                                  (hint == hints.end() ? "" : " (" + hint->second + ")") + "; known: " + known);
     }
     out += it->second;
     i = end;
   }
   return out;
+}
+
+std::string ExpandControllerCommand(const std::string& t, const ControllerCommandContext& c) {
+  return ExpandTemplate(t, ControllerPlaceholders(c), "controller command",
+                        {{"lcm_url", "only with --lcm-url: the port map has no single URL; use {state_url}, "
+                                     "{command_url}, {control_url} or {bus_flags}"}});
 }
 
 ControllerProcess::ControllerProcess(const std::string& command, const std::string& log_path) {

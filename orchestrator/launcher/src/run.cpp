@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "shoal/launcher/children.hpp"
+#include "shoal/launcher/placement.hpp"
+#include "shoal/launcher/preflight.hpp"
 #include "shoal/launcher/port_block.hpp"
 #include "shoal/launcher/recorder.hpp"
 #include "shoal/launcher/summary.hpp"
@@ -38,14 +40,6 @@ std::string UtcStamp() {
   return b;
 }
 
-std::vector<std::string> SplitWords(const std::string& s) {
-  std::istringstream in(s);
-  std::vector<std::string> out;
-  std::string w;
-  while (in >> w) out.push_back(w);
-  return out;
-}
-
 void Progress(bool quiet, std::int64_t sim_utime, std::int64_t duration_utime, double wall_s) {
   if (quiet) return;
   std::fprintf(stderr, "\rshoal: sim %8.1f / %.1f s  wall %6.1f s  RTF %7.0f", static_cast<double>(sim_utime) * 1e-6,
@@ -55,6 +49,25 @@ void Progress(bool quiet, std::int64_t sim_utime, std::int64_t duration_utime, d
 }
 
 // ---- plan: everything decided before a process starts ----------------------
+
+// The TTL follows placement (docs/MULTIHOST.md): 0 keeps multicast on this
+// host, so a run with a node elsewhere needs at least 1; a scenario
+// (orchestrator.lcm_ttl) or the flags may raise it for multicast routers.
+void SetTtl(const runtime::Scenario& s, const RunOptions& opt, const std::vector<NodeSpec>& specs,
+            runtime::BusConfig* bus) {
+  if (opt.embedded) return;
+  std::string remote;
+  for (const auto& n : specs) {
+    if (!n.host.empty()) remote += (remote.empty() ? "" : ", ") + n.name + " on " + n.host;
+  }
+  if (!opt.ttl_given) bus->ttl = s.lcm_ttl >= 0 ? s.lcm_ttl : (remote.empty() ? 0 : 1);
+  if (bus->ttl == 0 && !remote.empty()) {
+    const std::string from = opt.ttl_given ? (bus->url.empty() ? "--lcm-ttl 0" : "--lcm-url ...?ttl=0")
+                                           : "orchestrator.lcm_ttl: 0";
+    throw runtime::ConfigError(s.file + ": " + from + " keeps multicast on this host, but " + remote +
+                               " (placement): use a TTL of 1 or more, or leave it out (it is then 1)");
+  }
+}
 
 struct Plan {
   RunContext ctx;
@@ -75,10 +88,15 @@ Plan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const st
   ctx.bus.run_id = ctx.run_id;
   ctx.timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(scenario.resend_ms * 1000.0));
   ctx.out_dir = out_dir;
+  ctx.scenario_file = fs::absolute(scenario.file).lexically_normal().string();
+  ctx.orphan_s = scenario.orphan_s;
   p.log_path = out_dir + "/log.lcm";
 
   for (const auto& v : SectionValidators()) v(scenario);
+  ValidateRemoteShells(scenario);
   p.specs = BuildNodeSpecs(scenario, ctx);
+  ApplyPlacement(scenario, &p.specs);
+  SetTtl(scenario, opt, p.specs, &ctx.bus);
 
   orchestrator::OrchestratorParams& op = p.op;
   op.run_id = ctx.run_id;
@@ -147,17 +165,19 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
 // ---- distributed: one process per node -------------------------------------
 
 std::vector<std::string> CommandFor(const NodeSpec& n, const runtime::Scenario& s, const RunContext& ctx) {
-  std::vector<std::string> argv;
-  if (!n.host.empty()) {
-    std::string tmpl = s.remote_shell;
-    const auto pos = tmpl.find("{host}");
-    if (pos != std::string::npos) tmpl.replace(pos, 6, n.host);
-    argv = SplitWords(tmpl);
-  }
-  argv.push_back(ctx.bin_dir + "/" + n.argv.front());
-  argv.insert(argv.end(), n.argv.begin() + 1, n.argv.end());
+  std::vector<std::string> argv = n.argv;
+  argv.front() = BinDirFor(s, n.host, ctx.bin_dir) + "/" + argv.front();
   for (const auto& a : runtime::BusFlagArgs(ctx.bus)) argv.push_back(a);
-  return argv;
+  if (ctx.orphan_s > 0) {
+    argv.push_back("--orchestrator-timeout-s");
+    argv.push_back(std::to_string(ctx.orphan_s));
+  }
+  return n.host.empty() ? argv : RemoteArgv(s, n.host, n.name, argv);
+}
+
+// "process 'rv'" or "process 'rv' on host hb" (every abort names the host).
+std::string ProcessName(const ChildProcess& c, const std::string& host) {
+  return "process '" + c.name() + "'" + (host.empty() ? "" : " on host " + host);
 }
 
 std::vector<std::string> OrchestratorCommand(const Plan& plan, const runtime::Scenario& scenario,
@@ -244,10 +264,13 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
       give_up = now + std::chrono::seconds(3);
     }
     // A child that dies before the run ends aborts it at once, named.
-    for (auto& c : children) {
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      auto& c = children[i];
       if (!c.exited() && c.Reap() && abort_reason.empty()) {
+        const std::string& host = plan.specs[i].host;
         abort_culprit = c.name();
-        abort_reason = "process '" + c.name() + "' (pid " + std::to_string(c.pid()) + ") " + c.DescribeExit() +
+        abort_reason = ProcessName(c, host) + " (pid " + std::to_string(c.pid()) +
+                       (host.empty() ? "" : ", its remote shell") + ") " + c.DescribeExit() +
                        " while the run was going on; last lines of " + fs::path(c.log_path()).filename().string() +
                        ":\n" + c.LogTail(5);
         give_up = now + std::chrono::seconds(3);
@@ -381,6 +404,17 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt_in, const
       res.status = "no-multicast";
       res.abort_reason = NoMulticastHelp(why);
       return res;
+    }
+    // Across hosts: each host's reach to and from this one, through its template.
+    if (!RemoteHosts(plan.specs).empty()) {
+      fs::create_directories(res.out_dir);
+      const std::string problems = PreflightHosts(scenario, plan.ctx, plan.specs, 3.0);
+      if (!problems.empty()) {
+        res.exit_code = kExitEnvironment;
+        res.status = "no-multicast";
+        res.abort_reason = problems + "The run did not start (docs/MULTIHOST.md, \"Troubleshooting\").\n";
+        return res;
+      }
     }
   }
   fs::create_directories(res.out_dir);

@@ -14,6 +14,7 @@
 #include "shoal/launcher/bench.hpp"
 #include "shoal/launcher/channels.hpp"
 #include "shoal/launcher/cli.hpp"
+#include "shoal/launcher/preflight.hpp"
 #include "shoal/launcher/regress.hpp"
 #include "shoal/launcher/run.hpp"
 #include "shoal/replay/cli.hpp"
@@ -46,6 +47,7 @@ const char* kUsage =
     "  resim RUN          re-simulate a run's vehicles from the log and check their states\n"
     "  record OUT.lcm     record the LCM traffic of a port block (e.g. of a replay)\n"
     "  report RUN         print a run's summary\n"
+    "  probe              the remote side of the preflight of a run across hosts\n"
     "  view RUN           show a run (recorded or --live) in a web page\n"
     "  plot RUN           write a run's figures as PNG\n"
     "  openloop ...       drive one vehicle model open loop from a command CSV\n"
@@ -108,6 +110,7 @@ int RunMain(int argc, char** argv) {
     o.log = !a.Flag("no-log");
     o.bus = runtime::BusConfigFromArgs(a);
     o.port_given = a.Has("lcm-port");
+    o.ttl_given = a.Has("lcm-ttl") || a.Has("lcm-url");
     o.run_id = a.Get("run-id");
     if (a.Has("run-id") && (o.run_id.empty() || o.run_id.find_first_of(" \t\n,") != std::string::npos)) {
       throw std::invalid_argument("--run-id must be a non-empty word without spaces or commas");
@@ -205,6 +208,7 @@ int main(int argc, char** argv) {
     if (cmd == "record") return replay::RecordMain(argc, argv);
     if (cmd == "channels") return launcher::ChannelsMain(argc, argv);
     if (cmd == "report") return ReportMain(argc, argv);
+    if (cmd == "probe") return launcher::ProbeMain(argc, argv);
     if (cmd == "view") return launcher::ViewMain(argc, argv);
     if (cmd == "plot") return launcher::PlotMain(argc, argv);
     if (cmd == "regress") return launcher::RegressMain(argc, argv, BinDir(), SHOAL_SCENARIO_DIR);

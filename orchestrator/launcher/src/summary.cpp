@@ -49,6 +49,19 @@ Summary BuildSummary(const SummaryInput& in) {
   if (s.status.empty()) s.status = "aborted";
   if (!in.interrupted_by.empty()) s.status = "interrupted";
   s.abort_reason = JsonStringField(in.orchestrator_json, "abort_reason");
+  // Every abort names the host of its culprit when that is not this one.
+  std::string culprit_host;
+  if (s.status != "complete") {
+    const std::string culprit = JsonStringField(in.orchestrator_json, "culprit");
+    for (const auto& e : in.exits) {
+      if (e.name == culprit && !e.host.empty()) culprit_host = e.host;
+    }
+    if (!culprit_host.empty() && s.abort_reason.find("on host " + culprit_host) == std::string::npos) {
+      const auto eol = s.abort_reason.find("\\n");  // the reason is JSON-escaped here
+      s.abort_reason.insert(eol == std::string::npos ? s.abort_reason.size() : eol,
+                            " ['" + culprit + "' runs on host " + culprit_host + "]");
+    }
+  }
   s.sim_s = JsonNumberField(in.orchestrator_json, "sim_s", 0.0);
   s.windows = static_cast<long long>(JsonNumberField(in.orchestrator_json, "windows", 0.0));
   s.wall_s = in.wall_s;
@@ -78,6 +91,7 @@ Summary BuildSummary(const SummaryInput& in) {
   j.Key("seed").UInt(in.seed);
   j.Key("status").Str(s.status);
   j.Key("abort_reason").Str(s.abort_reason);
+  if (!culprit_host.empty()) j.Key("culprit_host").Str(culprit_host);
   if (!in.interrupted_by.empty()) j.Key("interrupted_by").Str(in.interrupted_by);
   j.Key("sim_s").Num(s.sim_s);
   j.Key("wall_s").Num(s.wall_s);

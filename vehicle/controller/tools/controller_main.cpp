@@ -13,7 +13,9 @@ const char* kUsage =
     "\"t=<sim s> <vehicle> <event>\" lines. Exits on SHOAL_RUN_END / SHOAL_ABORT of its run.\n"
     "  --run-id ID          answer only this run (default: the run of the first STATE)\n"
     "  --quiet              do not print mission events\n"
-    "  --orphan-s S         exit (code 4) after S wall seconds without traffic (default 60)\n";
+    "  --orphan-s S         exit (code 4) after S wall seconds without traffic (default 60)\n"
+    "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n"
+    "                       (grant, SHOAL_ALIVE, run end; the launcher passes it; default off)\n";
 }
 
 int main(int argc, char** argv) {
@@ -43,9 +45,14 @@ int main(int argc, char** argv) {
         }
         std::cerr << "shoal-controller " << vehicle << ": mission " << controller::MissionName(setup.config.mission)
                   << ", listening on " << controller::StateChannel(vehicle) << "\n";
+        const runtime::RunWatch watch(bus, a);
         const bool ok = runtime::RunLoop(
-            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); },
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended() || watch.lost(); },
             std::chrono::milliseconds(static_cast<long long>(orphan_s * 1e3)));
+        if (watch.lost()) {
+          std::cerr << "shoal-controller " << vehicle << ": " << watch.Describe() << "\n";
+          return 4;
+        }
         if (!ok) {
           std::cerr << "shoal-controller " << vehicle << ": no traffic for " << orphan_s << " s; giving up\n";
           return 4;

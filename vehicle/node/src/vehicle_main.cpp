@@ -10,6 +10,7 @@ namespace {
 const char* kUsage =
     "usage: shoal-vehicle --scenario FILE --name VEHICLE --run-id ID [--seed N] [--resend-ms MS]\n"
     "Simulates one vehicle of the scenario (ODE + Fossen) under the orchestrator's windows.\n"
+    "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n"
     "exit codes: 0 run ended, 2 bad arguments or input, 3 runtime failure, 4 orchestrator gone\n";
 }
 
@@ -38,8 +39,14 @@ int main(int argc, char** argv) {
         o.kill_exits_process = true;
         vehicle::VehicleNode node(bus, scenario, *spec, o,
                                   vehicle::MakeWaterField(bus, scenario, *spec, o.run_id, o.timing));
+        const runtime::RunWatch watch(bus, a);
         const bool ok = runtime::RunLoop(
-            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended() || watch.lost(); },
+            std::chrono::seconds(30));
+        if (watch.lost()) {
+          std::cerr << "shoal-vehicle " << spec->name << ": " << watch.Describe() << "\n";
+          return 4;
+        }
         if (!ok) {
           std::cerr << "shoal-vehicle " << spec->name << ": no traffic for 30 s; the orchestrator is gone\n";
           return 4;

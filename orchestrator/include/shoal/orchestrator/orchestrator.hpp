@@ -41,14 +41,22 @@ class Orchestrator {
   // Publishes the run end again (a participant that lost every copy would
   // otherwise wait for its orphan timeout).
   void RepeatRunEnd();
+  // Distributed runs: publish SHOAL_ALIVE at least this often (0 = never),
+  // so that a node that hears nothing from the orchestrator for its
+  // --orchestrator-timeout-s knows the run is gone (runtime::RunWatch).
+  void SetAliveEvery(std::chrono::milliseconds every) { alive_every_ = every; }
 
  private:
   void Flush();
+  void Alive(WallClock::time_point now);
 
   runtime::Bus& bus_;
   Scheduler s_;
   shoal::run_end_t run_end_{};
   bool have_run_end_{false};
+  std::chrono::milliseconds alive_every_{0};
+  WallClock::time_point next_alive_{};
+  std::int64_t alive_seq_{0};
 };
 
 }  // namespace shoal::orchestrator

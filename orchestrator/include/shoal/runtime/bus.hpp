@@ -62,7 +62,7 @@ struct BusConfig {
   bool memq{false};                     // embedded over LCM's memq:// (false: the direct queue)
   std::string group{"239.255.76.67"};   // udpm multicast group (IPv4)
   int base_port{7667};                  // first port; uses base_port .. base_port+1+kHashedPorts
-  int ttl{0};                           // 0 = this host only; 1 = the LAN (multi-host)
+  int ttl{0};                           // 0 = this host only; 1 = the LAN (multi-host); more: routed (up to kMaxTtl)
   std::string run_id;                   // non-empty: drop decoded messages of other runs
   // Single-URL mode: "udpm://GROUP:PORT?ttl=N" carries every channel (group,
   // base_port and ttl then hold its parts); "" = the port block above.
@@ -76,6 +76,9 @@ struct BusConfig {
 
 
 inline constexpr int kHashedPorts = SHOAL_HASHED_PORTS;
+// The largest multicast TTL Shoal sends with: 1 is one LAN; more crosses
+// multicast routers (docs/MULTIHOST.md); 32 is the conventional site scope.
+inline constexpr int kMaxTtl = 32;
 inline constexpr std::size_t kMaxChannelChars = 63;     // LCM's LCM_MAX_CHANNEL_NAME_LENGTH
 
 // "" when `stem` + `longest_suffix` fits LCM's channel limit, else the reason

@@ -3,6 +3,7 @@
 // LCM bus) and the event loop. A main() parses flags and runs its node.
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,16 +40,40 @@ std::vector<std::string> BusFlagArgs(const BusConfig& c);  // the inverse, for t
 inline const char* kBusFlagsHelp =
     "  --lcm-group ADDR    udpm multicast group (default 239.255.76.67)\n"
     "  --lcm-port N        first udpm port (default 7667; uses N .. N+128)\n"
-    "  --lcm-ttl N         multicast TTL: 0 this host, 1 the LAN (default 0)\n"
+    "  --lcm-ttl N         multicast TTL: 0 this host, 1 the LAN, more for multicast\n"
+    "                      routers (default 0; 1 when a node runs on another host)\n"
     "  --lcm-url URL       instead: every channel on one udpm URL, e.g.\n"
     "                      udpm://239.255.76.67:7667?ttl=0 (lcm-spy, lcm-logger see the run)\n";
 
 std::vector<std::string> SplitList(const std::string& csv);
 
+// How often the orchestrator of a distributed run says it is there
+// (SHOAL_ALIVE), whatever else it sends.
+inline constexpr int kAliveEveryMs = 250;
+
+// A node that stops hearing its run exits by itself (docs/MULTIHOST.md, "No
+// remote orphans"): with --orchestrator-timeout-s S (the launcher passes
+// orchestrator.orphan_s to every node it starts) lost() turns true once S
+// wall seconds pass without a SHOAL_GRANT, SHOAL_ALIVE, SHOAL_RUN_END or
+// SHOAL_ABORT of the node's run. So killing the launcher, its ssh client or
+// the orchestrator leaves nothing running on a remote host. Without the
+// flag it never fires (a controller under `shoal replay` has no orchestrator).
+class RunWatch {
+ public:
+  RunWatch(Bus& bus, const Args& a);
+  bool lost() const;
+  // "no word from the orchestrator for S s (...)", for the node's log.
+  std::string Describe() const;
+
+ private:
+  std::chrono::milliseconds timeout_{0};
+  std::shared_ptr<WallClock::time_point> last_heard_;
+};
+
 // A node process's main() with Shoal's conventions: --help prints the usage
 // and the bus flags (exit 0); a flag not in `known` (the bus flags are
 // always known) or a std::invalid_argument prints the reason and the usage
-// (exit 2); a ConfigError, or an exception `is_bad_input` accepts, is bad
+// (exit 2); --orchestrator-timeout-s is always known too (RunWatch); a ConfigError, or an exception `is_bad_input` accepts, is bad
 // input (exit 2); any other exception is a runtime failure (exit 3). The
 // body returns the exit code otherwise (0 run ended, 4 orchestrator gone).
 int RunNodeMain(const char* program, const char* usage, int argc, char** argv, std::vector<std::string> known,

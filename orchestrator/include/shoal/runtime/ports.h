@@ -1,7 +1,8 @@
 /* Shoal's udpm port map (docs/PROTOCOL.md, "Ports"), for C99 and C++17 alike:
  * the bus (bus.hpp) and the C controller example include this one definition.
  *
- *   base+0  SHOAL_GRANT, SHOAL_RUN_END, SHOAL_ABORT      (orchestrator -> all)
+ *   base+0  SHOAL_GRANT, SHOAL_RUN_END, SHOAL_ABORT,
+ *           SHOAL_ALIVE                                  (orchestrator -> all)
  *   base+1  SHOAL_JOIN, SHOAL_DONE, SHOAL_HEARTBEAT      (all -> orchestrator)
  *   base+2+(FNV-1a-64(whole channel name) mod 127)       every other channel
  *
@@ -26,7 +27,7 @@ SHOAL_INLINE int shoal_channel_is(const char* channel, size_t n, const char* nam
 /* Port offset from the base port of channel[0..n). */
 SHOAL_INLINE int shoal_port_offset(const char* channel, size_t n) {
   if (shoal_channel_is(channel, n, "SHOAL_GRANT") || shoal_channel_is(channel, n, "SHOAL_RUN_END") ||
-      shoal_channel_is(channel, n, "SHOAL_ABORT")) {
+      shoal_channel_is(channel, n, "SHOAL_ABORT") || shoal_channel_is(channel, n, "SHOAL_ALIVE")) {
     return 0;
   }
   if (shoal_channel_is(channel, n, "SHOAL_JOIN") || shoal_channel_is(channel, n, "SHOAL_DONE") ||

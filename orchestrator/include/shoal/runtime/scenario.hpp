@@ -4,6 +4,7 @@
 // component validates its own section (vehicles, acoustics, environment,
 // faults, assertions) from `root` with the ConfigNode helpers.
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,15 @@ struct WorldSpec {
   double current_ned_mps[3]{0.0, 0.0, 0.0};  // uniform current when no ocean data, m/s
 };
 
+// How nodes are started on one host (the scenario's `hosts:` section,
+// docs/MULTIHOST.md): every field is optional.
+struct HostSpec {
+  std::string remote_shell;   // "" = orchestrator.remote_shell
+  std::string bin_dir;        // "" = the launcher's bin directory (the same install path)
+  std::string workdir;        // "" = wherever the remote shell starts (ssh: the home directory)
+  std::vector<std::pair<std::string, std::string>> env;  // NAME=value set for every node started there
+};
+
 struct Scenario {
   std::string file;                 // path as given
   std::string dir;                  // directory of the file (relative paths resolve here)
@@ -59,7 +69,14 @@ struct Scenario {
   std::int64_t substep_utime{20'000};      // physics substep, us
   double hard_timeout_s{3.0};
   double resend_ms{20.0};
-  std::string remote_shell{"ssh {host}"};  // template for starting nodes on other hosts
+  // Template that starts a node on another host (docs/MULTIHOST.md): a
+  // /bin/sh command line with {host}, {cmd} (or {cmd_quoted}), {workdir},
+  // {bin_dir}, {name} replaced by shell-quoted values.
+  std::string remote_shell{"ssh {host} {cmd}"};
+  double orphan_s{5.0};             // a node exits when it hears nothing from the orchestrator this long, s
+  int lcm_ttl{-1};                  // orchestrator.lcm_ttl: multicast TTL (-1 = from placement: 0 one host, 1 several)
+  std::map<std::string, std::string> placement;  // node name -> host (`placement:`; "" or "local" = the launcher's host)
+  std::map<std::string, HostSpec> hosts;         // per-host launch settings (`hosts:`)
   WorldSpec world;
   std::vector<TestParticipantSpec> test_participants;
   std::vector<FaultSpec> faults;

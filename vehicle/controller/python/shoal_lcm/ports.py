@@ -3,7 +3,7 @@
 The same function as orchestrator/include/shoal/runtime/ports.h (C/C++),
 checked against the test vectors of docs/PROTOCOL.md by the tests:
 
-    base + 0   SHOAL_GRANT, SHOAL_RUN_END, SHOAL_ABORT
+    base + 0   SHOAL_GRANT, SHOAL_RUN_END, SHOAL_ABORT, SHOAL_ALIVE
     base + 1   SHOAL_JOIN, SHOAL_DONE, SHOAL_HEARTBEAT
     base + 2 + (FNV-1a-64(whole channel name) mod 127)   every other channel
 
@@ -18,7 +18,7 @@ PORT_BLOCK = 2 + HASHED_PORTS  # ports base .. base + 128
 DEFAULT_GROUP = "239.255.76.67"
 DEFAULT_BASE_PORT = 7667
 
-_CONTROL = ("SHOAL_GRANT", "SHOAL_RUN_END", "SHOAL_ABORT")
+_CONTROL = ("SHOAL_GRANT", "SHOAL_RUN_END", "SHOAL_ABORT", "SHOAL_ALIVE")
 _REPORT = ("SHOAL_JOIN", "SHOAL_DONE", "SHOAL_HEARTBEAT")
 
 

@@ -42,6 +42,12 @@ std::map<std::string, std::string> ControllerPlaceholders(const ControllerComman
 // or an unmatched brace.
 std::string ExpandControllerCommand(const std::string& command_template, const ControllerCommandContext& c);
 
+// Replaces every {name} of `t` by values[name] ({{ and }} are literal
+// braces). Throws std::invalid_argument starting with `what` on an unknown
+// placeholder (with hints[name] when given) or an unmatched brace.
+std::string ExpandTemplate(const std::string& t, const std::map<std::string, std::string>& values,
+                           const std::string& what, const std::map<std::string, std::string>& hints = {});
+
 // Quotes a word for /bin/sh when it needs it.
 std::string ShellQuote(const std::string& word);
 

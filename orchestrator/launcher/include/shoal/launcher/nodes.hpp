@@ -18,6 +18,8 @@ struct RunContext {
   std::string run_id;
   std::string bin_dir;        // where the node executables are
   std::string out_dir;        // run directory (node logs go here)
+  std::string scenario_file;  // the scenario as nodes are given it (absolute: a remote host has no launcher cwd)
+  double orphan_s{0};         // distributed: nodes exit after this long without a word from the orchestrator (0 = off)
   runtime::BusConfig bus;
   runtime::ProtocolTiming timing;
   std::uint64_t seed{1};
@@ -35,7 +37,8 @@ struct NodeSpec {
   std::string name;            // unique in the run
   std::string kind;            // "test", "vehicle", "controller", "environment", "acoustics"
   bool participant{true};      // takes part in the time protocol (controllers do not)
-  std::string host;            // "" = this machine
+  std::string host;            // "" = this machine (placement.hpp)
+  std::string follows;         // a controller: its vehicle, whose host it takes unless placed itself
   std::vector<std::string> outputs;  // channels it produces that participants wait on (names it in a wait chain)
   std::vector<std::string> argv;  // distributed: executable (relative to bin_dir) and arguments
   std::function<std::unique_ptr<EmbeddedNode>(runtime::Bus&)> make;  // embedded

@@ -18,6 +18,7 @@ struct RunOptions {
   std::uint64_t seed{1};
   runtime::BusConfig bus;
   bool port_given{false};      // --lcm-port given: use that block (else the first free one)
+  bool ttl_given{false};       // --lcm-ttl or --lcm-url given (else the TTL follows placement)
   std::string run_id;          // "" = <scenario>-<pid>-<UTC stamp>
   bool quiet{false};
   bool log{true};              // record log.lcm

@@ -73,7 +73,8 @@ Summary BuildSummary(const SummaryInput& in);
 // complete log (docs/SCENARIOS.md, The summary).
 inline const std::vector<std::string>& RunSpecificSummaryFields() {
   static const std::vector<std::string> f{"run_id", "mode",     "wall_s",   "run_wall_s",    "rtf",
-                                          "processes", "lcm", "recorder", "interrupted_by"};
+                                          "processes", "lcm", "recorder", "interrupted_by",
+                                          "culprit_host"};
   return f;
 }
 inline const std::vector<std::string>& RunSpecificParticipantFields() {
