@@ -7,6 +7,7 @@
 #include "shoal/environment/error.hpp"
 #include "shoal/runtime/config.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
 
 namespace shoal::environment {
 namespace {
@@ -17,6 +18,7 @@ const char* kServeUsage =
     "cell requests (ENV.REQUEST -> <vehicle>.ENV) and point-cloud requests\n"
     "(ENV.POINTCLOUD_REQUEST -> ENV.POINTCLOUD) as participant 'environment' until the run ends.\n"
     "  --scenario FILE     scenario YAML (ocean data path relative to it)\n"
+    "  --scenario-from-run instead: the scenario from the launcher over LCM (data paths absolute)\n"
     "  --run-id ID         run identifier; requests of other runs are ignored\n"
     "  --resend-ms MS      protocol retransmission timer (default: the scenario's resend_ms)\n"
     "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n";
@@ -29,13 +31,13 @@ int Serve(const std::vector<std::string>& args, std::ostream& /*out*/, std::ostr
   try {
     const runtime::Args a(static_cast<int>(argv.size()), argv.data());
     const auto unknown = a.Unknown({"scenario", "run-id", "resend-ms", "lcm-group", "lcm-port", "lcm-ttl", "lcm-url",
-                                 "orchestrator-timeout-s"});
+                                 "orchestrator-timeout-s", "scenario-from-run"});
     if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
     if (!a.positional().empty()) throw std::invalid_argument("unexpected argument '" + a.positional().front() + "'");
-    if (a.Get("scenario").empty() || a.Get("run-id").empty()) {
-      throw std::invalid_argument("--scenario and --run-id are required");
+    if ((a.Get("scenario").empty() && !a.Has("scenario-from-run")) || a.Get("run-id").empty()) {
+      throw std::invalid_argument("--scenario (or --scenario-from-run) and --run-id are required");
     }
-    const runtime::Scenario scenario = runtime::LoadScenario(a.Get("scenario"));
+    const runtime::Scenario scenario = runtime::LoadNodeScenario(a);
     runtime::ProtocolTiming timing;
     timing.resend_after =
         std::chrono::microseconds(static_cast<std::int64_t>(a.GetDouble("resend-ms", scenario.resend_ms) * 1e3));

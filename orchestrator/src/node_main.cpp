@@ -209,7 +209,8 @@ int RunNodeMain(const char* program, const char* usage, int argc, char** argv, s
       std::cout << usage << kBusFlagsHelp;
       return 0;
     }
-    known.insert(known.end(), {"lcm-group", "lcm-port", "lcm-ttl", "lcm-url", "orchestrator-timeout-s"});
+    known.insert(known.end(), {"lcm-group", "lcm-port", "lcm-ttl", "lcm-url", "orchestrator-timeout-s",
+                               "scenario-from-run"});
     const auto unknown = a.Unknown(known);
     if (!unknown.empty()) throw std::invalid_argument("unknown option " + unknown.front());
     return body(a);

@@ -3,10 +3,12 @@
 
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
 
 namespace {
 const char* kUsage =
-    "usage: shoal-acoustics --scenario FILE --run-id ID [--seed N] [--resend-ms MS]\n"
+    "usage: shoal-acoustics --scenario FILE|--scenario-from-run --run-id ID [--seed N] [--resend-ms MS]\n"
+    "  --scenario-from-run  get the scenario from the launcher over LCM\n"
     "The scenario's acoustic channel (participant \"acoustics\"): reads every vehicle's\n"
     "<vehicle>.NAV, delivers <vehicle>.ACOMMS each window, publishes ACOUSTICS.STATS.\n"
     "  --seed N        run seed (default: the scenario's seed)\n"
@@ -22,10 +24,10 @@ int main(int argc, char** argv) {
       [&](const runtime::Args& a) -> int {
         if (!a.positional().empty())
           throw std::invalid_argument("unexpected argument '" + a.positional().front() + "'");
-        if (a.Get("scenario").empty() || a.Get("run-id").empty()) {
-          throw std::invalid_argument("--scenario and --run-id are required");
+        if ((a.Get("scenario").empty() && !a.Has("scenario-from-run")) || a.Get("run-id").empty()) {
+          throw std::invalid_argument("--scenario (or --scenario-from-run) and --run-id are required");
         }
-        const auto scenario = runtime::LoadScenario(a.Get("scenario"));
+        const auto scenario = runtime::LoadNodeScenario(a);
         const long long seed = a.GetInt("seed", static_cast<long long>(scenario.seed));
         if (seed < 0) throw std::invalid_argument("--seed must be >= 0");
         const double resend_ms = a.GetDouble("resend-ms", scenario.resend_ms);

@@ -24,6 +24,9 @@
 #include "shoal/orchestrator/report.hpp"
 #include "shoal/runtime/json.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
+
+#include <shoal/file_request_t.hpp>
 
 namespace shoal::launcher {
 namespace fs = std::filesystem;
@@ -74,7 +77,23 @@ struct Plan {
   std::vector<NodeSpec> specs;
   orchestrator::OrchestratorParams op;
   std::string log_path;
+  shoal::run_files_t files{};  // what remote nodes get at join time (n_files 0: no remote node needs it)
 };
+
+// Remote hosts need only Shoal installed: a remote node gets the scenario
+// and its models from the launcher over LCM (docs/MULTIHOST.md).
+void FilesOverLcm(const runtime::Scenario& s, Plan* p) {
+  for (auto& n : p->specs) {
+    if (n.host.empty()) continue;
+    for (std::size_t i = 0; i + 1 < n.argv.size(); ++i) {
+      if (n.argv[i] != "--scenario") continue;
+      if (p->files.n_files == 0) p->files = runtime::MakeRunFiles(s, p->ctx.run_id);
+      n.argv[i] = "--scenario-from-run";
+      n.argv.erase(n.argv.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      break;
+    }
+  }
+}
 
 Plan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const std::string& bin_dir,
               const std::string& out_dir) {
@@ -97,6 +116,7 @@ Plan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const st
   p.specs = BuildNodeSpecs(scenario, ctx);
   ApplyPlacement(scenario, &p.specs);
   SetTtl(scenario, opt, p.specs, &ctx.bus);
+  if (!opt.embedded) FilesOverLcm(scenario, &p);
 
   orchestrator::OrchestratorParams& op = p.op;
   op.run_id = ctx.run_id;
@@ -228,7 +248,12 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
       std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
     }
   };
-  runtime::Bus control(plan.ctx.bus);  // the launcher's own sends: aborts
+  runtime::Bus control(plan.ctx.bus);  // the launcher's own sends: aborts, the remote nodes' files
+  if (plan.files.n_files > 0) {
+    control.Subscribe<shoal::file_request_t>("SHOAL_FILES_REQUEST", [&](const shoal::file_request_t&, const std::string&) {
+      control.Publish("SHOAL_FILES", plan.files);
+    });
+  }
 
   std::vector<ChildProcess> children;
   ChildProcess orch;
@@ -255,6 +280,7 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
     // Record in bursts: drain what is queued, then sleep 1 ms; the
     // sockets' buffers hold the traffic meanwhile.
     drain(0);
+    if (plan.files.n_files > 0) control.HandleOnce(0);
     std::this_thread::sleep_for(std::chrono::microseconds(1000));
     const auto now = WallClock::now();
     if (SignalGuard::caught() != 0 && abort_reason.empty()) {

@@ -4,6 +4,7 @@
 
 #include "shoal/controller/node.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
 
 namespace {
 const char* kUsage =
@@ -23,11 +24,11 @@ int main(int argc, char** argv) {
   return runtime::RunNodeMain(
       "shoal-controller", kUsage, argc, argv, {"scenario", "vehicle", "run-id", "quiet", "orphan-s"},
       [&](const runtime::Args& a) -> int {
-        if (a.Get("scenario").empty() || a.Get("vehicle").empty()) {
-          throw std::invalid_argument("--scenario and --vehicle are required");
+        if ((a.Get("scenario").empty() && !a.Has("scenario-from-run")) || a.Get("vehicle").empty()) {
+          throw std::invalid_argument("--scenario (or --scenario-from-run) and --vehicle are required");
         }
         const std::string vehicle = a.Get("vehicle");
-        const runtime::Scenario scenario = runtime::LoadScenario(a.Get("scenario"));
+        const runtime::Scenario scenario = runtime::LoadNodeScenario(a);
         controller::ControllerSetup setup = controller::LoadControllerSetup(scenario, vehicle);
         if (setup.config.mission == controller::MissionKind::kExternal) {
           std::cerr << "shoal-controller: vehicle '" << vehicle

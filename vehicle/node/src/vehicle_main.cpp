@@ -2,13 +2,15 @@
 #include <iostream>
 
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
 #include "shoal/vehicle/model_loader.hpp"
 #include "shoal/vehicle/vehicle_node.hpp"
 #include "shoal/vehicle/water_factory.hpp"
 
 namespace {
 const char* kUsage =
-    "usage: shoal-vehicle --scenario FILE --name VEHICLE --run-id ID [--seed N] [--resend-ms MS]\n"
+    "usage: shoal-vehicle --scenario FILE|--scenario-from-run --name VEHICLE --run-id ID [--seed N] [--resend-ms MS]\n"
+    "  --scenario-from-run  get the scenario and the vehicle models from the launcher over LCM\n"
     "Simulates one vehicle of the scenario (ODE + Fossen) under the orchestrator's windows.\n"
     "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n"
     "exit codes: 0 run ended, 2 bad arguments or input, 3 runtime failure, 4 orchestrator gone\n";
@@ -19,10 +21,11 @@ int main(int argc, char** argv) {
   return runtime::RunNodeMain(
       "shoal-vehicle", kUsage, argc, argv, {"scenario", "name", "run-id", "seed", "resend-ms"},
       [&](const runtime::Args& a) -> int {
-        if (a.Get("scenario").empty() || a.Get("name").empty() || a.Get("run-id").empty()) {
-          throw std::invalid_argument("--scenario, --name and --run-id are required");
+        if ((a.Get("scenario").empty() && !a.Has("scenario-from-run")) || a.Get("name").empty() ||
+            a.Get("run-id").empty()) {
+          throw std::invalid_argument("--scenario (or --scenario-from-run), --name and --run-id are required");
         }
-        const auto scenario = runtime::LoadScenario(a.Get("scenario"));
+        const auto scenario = runtime::LoadNodeScenario(a);
         const auto specs = vehicle::ParseVehicles(scenario);
         const vehicle::VehicleSpec* spec = nullptr;
         for (const auto& s : specs) {
