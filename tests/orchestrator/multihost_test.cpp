@@ -210,6 +210,18 @@ TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
   EXPECT_EQ(Digests(s), Digests(Summary(dir_.path() + "/emb")));
 }
 
+// `shoal run SCENARIO --rtf 5` on host a in the background; returns its pid
+// (`ip netns exec` execs, so the pid is the launcher's).
+pid_t StartLauncher(const Lan& lan, const std::string& scenario, const std::string& out) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execlp("ip", "ip", "netns", "exec", lan.ns("a").c_str(), ShoalBin().c_str(), "run", scenario.c_str(), "--quiet",
+             "--rtf", "5", "--out", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
 // Waits until host `h` runs a process named `comm` (true) or `s` seconds pass.
 bool WaitForProcess(const Lan& lan, const std::string& h, const std::string& comm, double s) {
   const auto end = Clock::now() + std::chrono::milliseconds(static_cast<long>(s * 1e3));
@@ -228,13 +240,7 @@ TEST_F(MultiHost, KillingEveryProcessOfAHostAbortsAtOnceNamingTheHost) {
   const std::string scenario =
       Write("kill.yaml", Hotbunk(800, "orchestrator: {hard_timeout_s: 30, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
                                       "placement: {rv: " + lan_->ns("b") + "}\n"));
-  pid_t launcher = ::fork();
-  if (launcher == 0) {
-    const std::string out = dir_.path() + "/kill";
-    ::execlp("ip", "ip", "netns", "exec", lan_->ns("a").c_str(), ShoalBin().c_str(), "run", scenario.c_str(),
-             "--quiet", "--rtf", "5", "--out", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t launcher = StartLauncher(*lan_, scenario, dir_.path() + "/kill");
   ASSERT_TRUE(WaitForProcess(*lan_, "b", "shoal-vehicle", 20.0));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto t_kill = Clock::now();
@@ -262,13 +268,7 @@ TEST_F(MultiHost, ARemoteNodeExitsWhenItsRemoteShellIsKilled) {
   const std::string scenario = Write(
       "relay.yaml", Hotbunk(800, std::string("orchestrator: {hard_timeout_s: 30, orphan_s: 2, remote_shell: '") +
                                      kRelayShell + "'}\nplacement: {rv: " + lan_->ns("b") + "}\n"));
-  pid_t launcher = ::fork();
-  if (launcher == 0) {
-    const std::string out = dir_.path() + "/relay";
-    ::execlp("ip", "ip", "netns", "exec", lan_->ns("a").c_str(), ShoalBin().c_str(), "run", scenario.c_str(),
-             "--quiet", "--rtf", "5", "--out", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t launcher = StartLauncher(*lan_, scenario, dir_.path() + "/relay");
   ASSERT_TRUE(WaitForProcess(*lan_, "b", "shoal-vehicle", 20.0));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   for (pid_t p : lan_->Pids("b")) {
@@ -292,13 +292,7 @@ TEST_F(MultiHost, ARemoteNodeExitsByItselfWhenTheLauncherIsKilled) {
   const std::string scenario = Write(
       "orphan.yaml", Hotbunk(800, std::string("orchestrator: {hard_timeout_s: 30, orphan_s: 2, remote_shell: '") +
                                       kRelayShell + "'}\nplacement: {rv: " + lan_->ns("b") + "}\n"));
-  pid_t launcher = ::fork();
-  if (launcher == 0) {
-    const std::string out = dir_.path() + "/orphan";
-    ::execlp("ip", "ip", "netns", "exec", lan_->ns("a").c_str(), ShoalBin().c_str(), "run", scenario.c_str(),
-             "--quiet", "--rtf", "5", "--out", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t launcher = StartLauncher(*lan_, scenario, dir_.path() + "/orphan");
   ASSERT_TRUE(WaitForProcess(*lan_, "b", "shoal-vehicle", 20.0));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ::kill(launcher, SIGKILL);  // `ip netns exec` execs, so this is the launcher itself
@@ -363,6 +357,19 @@ TEST_F(MultiHost, PreflightNamesAHostWithoutShoal) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("host " + lan_->ns("b") + ": the probe did not run there"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("/nonexistent/shoal/bin"), std::string::npos) << r.output;
+  // A partial install: `shoal` is there, shoal-vehicle is not.
+  const std::string partial = dir_.path() + "/partial";
+  fs::create_directories(partial);
+  fs::create_symlink(ShoalBin(), partial + "/shoal");
+  const std::string scenario2 =
+      Write("partial.yaml", Hotbunk(60, "orchestrator: {remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
+                                        "placement: {rv: " + lan_->ns("b") + "}\nhosts:\n  " + lan_->ns("b") +
+                                        ": {bin_dir: " + partial + "}\n"));
+  const auto r2 = Run(scenario2, dir_.path() + "/partial-run");
+  EXPECT_EQ(r2.exit_code, 3) << r2.output;
+  EXPECT_NE(r2.output.find("host " + lan_->ns("b") + ": a node executable is missing there"), std::string::npos)
+      << r2.output;
+  EXPECT_NE(r2.output.find(partial + "/shoal-vehicle"), std::string::npos) << r2.output;
 }
 
 TEST_F(MultiHost, PlacementMistakesAreBadInput) {

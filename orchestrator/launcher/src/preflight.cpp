@@ -72,9 +72,14 @@ int ProbeMain(int argc, char** argv) {
     const std::string run_id = a.Get("run-id"), name = a.Get("name");
     if (run_id.empty() || name.empty()) throw std::invalid_argument("--run-id and --name are required");
     const double timeout_s = a.GetDouble("timeout-s", 3.0);
-    char self[4096];
-    const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
-    const std::string dir = n > 0 ? fs::path(std::string(self, static_cast<std::size_t>(n))).parent_path().string() : ".";
+    // The folder it was started from (the host's bin dir), links not resolved.
+    const std::string argv0 = argv[0];
+    std::string dir = argv0.find('/') != std::string::npos ? fs::path(argv0).parent_path().string() : "";
+    if (dir.empty()) {
+      char self[4096];
+      const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+      dir = n > 0 ? fs::path(std::string(self, static_cast<std::size_t>(n))).parent_path().string() : ".";
+    }
     for (const auto& exe : runtime::SplitList(a.Get("need"))) {
       if (::access((dir + "/" + exe).c_str(), X_OK) != 0) {
         std::cerr << "shoal probe " << name << ": missing executable " << dir << "/" << exe << "\n";

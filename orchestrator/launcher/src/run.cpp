@@ -295,10 +295,11 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
       if (!c.exited() && c.Reap() && abort_reason.empty()) {
         const std::string& host = plan.specs[i].host;
         abort_culprit = c.name();
+        const std::string log = fs::path(c.log_path()).filename().string(), tail = c.LogTail(5);
         abort_reason = ProcessName(c, host) + " (pid " + std::to_string(c.pid()) +
                        (host.empty() ? "" : ", its remote shell") + ") " + c.DescribeExit() +
-                       " while the run was going on; last lines of " + fs::path(c.log_path()).filename().string() +
-                       ":\n" + c.LogTail(5);
+                       " while the run was going on; " +
+                       (tail.empty() ? log + " is empty" : "last lines of " + log + ":\n" + tail);
         give_up = now + std::chrono::seconds(3);
       }
     }
