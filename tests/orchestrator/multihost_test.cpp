@@ -119,19 +119,19 @@ std::string HostOf(const runtime::JsonValue& summary, const std::string& process
   return p && p->Find("host") ? p->Find("host")->text() : "?";
 }
 
-// hotbunk, short: the mission's first minute (no assertions: they are
-// about the end of the mission); the model by absolute path.
-std::string Hotbunk(double duration_s, const std::string& extra) {
-  std::string text = testing::ReadFile(std::string(SHOAL_SOURCE_DIR) + "/scenarios/hotbunk.yaml");
+// A shipped scenario, short (no assertions: they are about the whole
+// mission), its ../ paths made absolute.
+std::string Shipped(const std::string& name, int full_duration_s, double duration_s, const std::string& extra) {
+  std::string text = testing::ReadFile(std::string(SHOAL_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
   text = text.substr(0, text.find("assertions:"));
-  const std::string model = std::string(SHOAL_SOURCE_DIR) + "/vehicle/models/tethys.yaml";
-  for (std::size_t p; (p = text.find("../vehicle/models/tethys.yaml")) != std::string::npos;) {
-    text.replace(p, std::string("../vehicle/models/tethys.yaml").size(), model);
-  }
-  const auto d = text.find("duration_s: 800");
-  text.replace(d, std::string("duration_s: 800").size(), "duration_s: " + std::to_string(duration_s));
+  for (std::size_t p; (p = text.find(" ../")) != std::string::npos;) text.replace(p, 4, std::string(" ") + SHOAL_SOURCE_DIR + "/");
+  const std::string d = "duration_s: " + std::to_string(full_duration_s);
+  text.replace(text.find(d), d.size(), "duration_s: " + std::to_string(duration_s));
   return text + extra;
 }
+
+// hotbunk, its first minutes.
+std::string Hotbunk(double duration_s, const std::string& extra) { return Shipped("hotbunk", 800, duration_s, extra); }
 
 class MultiHost : public ::testing::Test {
  protected:
@@ -185,6 +185,24 @@ TEST_F(MultiHost, HotbunkOnThreeHostsGivesTheEmbeddedDigests) {
   EXPECT_EQ(HostOf(mh, "acoustics"), lan_->ns("c"));
   // The TTL followed placement (1: another host), with no flag.
   EXPECT_NE(mh.Find("lcm")->text().find("?ttl=1"), std::string::npos) << mh.Find("lcm")->text();
+}
+
+TEST_F(MultiHost, TheEnvironmentServerOnAnotherHost) {
+  // yoyo in served Monterey Bay data: the vehicle on b, the environment
+  // server (and the data it reads, here at the same absolute path) on c.
+  const std::string scenario = Write(
+      "yoyo3.yaml", Shipped("yoyo", 900, 30, "orchestrator: {remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
+                                             "placement: {tethys: " + lan_->ns("b") + ", environment: " +
+                                             lan_->ns("c") + "}\n"));
+  const auto r = Run(scenario, dir_.path() + "/yoyo");
+  ASSERT_EQ(r.exit_code, 0) << r.output << testing::ReadFile(dir_.path() + "/yoyo/environment.log");
+  const auto emb = RunCmd(ShoalBin() + " run " + scenario + " --quiet --embedded --out " + dir_.path() + "/emb");
+  ASSERT_EQ(emb.exit_code, 0) << emb.output;
+  const auto mh = Summary(dir_.path() + "/yoyo");
+  EXPECT_EQ(Digests(mh).size(), 2u);
+  EXPECT_EQ(Digests(mh), Digests(Summary(dir_.path() + "/emb")));
+  EXPECT_EQ(HostOf(mh, "environment"), lan_->ns("c"));
+  EXPECT_EQ(HostOf(mh, "tethys"), lan_->ns("b"));
 }
 
 TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
