@@ -133,6 +133,31 @@ std::string Shipped(const std::string& name, int full_duration_s, double duratio
 // hotbunk, its first minutes.
 std::string Hotbunk(double duration_s, const std::string& extra) { return Shipped("hotbunk", 800, duration_s, extra); }
 
+// `shoal run SCENARIO --rtf 5` on host a in the background; returns its pid
+// (`ip netns exec` execs, so the pid is the launcher's).
+pid_t StartLauncher(const Lan& lan, const std::string& scenario, const std::string& out) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execlp("ip", "ip", "netns", "exec", lan.ns("a").c_str(), ShoalBin().c_str(), "run", scenario.c_str(), "--quiet",
+             "--rtf", "5", "--out", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits until host `h` runs a process named `comm` (true) or `s` seconds
+// pass (the kernel keeps 15 characters of a name).
+bool WaitForProcess(const Lan& lan, const std::string& h, const std::string& comm, double s) {
+  const auto end = Clock::now() + std::chrono::milliseconds(static_cast<long>(s * 1e3));
+  while (Clock::now() < end) {
+    for (pid_t p : lan.Pids(h)) {
+      if (Comm(p) == comm.substr(0, 15)) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 class MultiHost : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -213,7 +238,9 @@ TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
       Write("flap.yaml", Hotbunk(100, "orchestrator: {hard_timeout_s: 5, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
                                       "placement: {rv: " + lan_->ns("b") + "}\n"));
   std::thread flap([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    // Once the run is going: controllers start last, the orchestrator after them.
+    EXPECT_TRUE(WaitForProcess(*lan_, "b", "shoal-controller", 20.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     RunCmd("ip -n " + lan_->ns("b") + " route del 224.0.0.0/4 dev eth0; sleep 1; ip -n " + lan_->ns("b") +
            " route add 224.0.0.0/4 dev eth0");
   });
@@ -226,30 +253,6 @@ TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
   const auto emb = RunCmd(ShoalBin() + " run " + scenario + " --quiet --embedded --out " + dir_.path() + "/emb");
   ASSERT_EQ(emb.exit_code, 0) << emb.output;
   EXPECT_EQ(Digests(s), Digests(Summary(dir_.path() + "/emb")));
-}
-
-// `shoal run SCENARIO --rtf 5` on host a in the background; returns its pid
-// (`ip netns exec` execs, so the pid is the launcher's).
-pid_t StartLauncher(const Lan& lan, const std::string& scenario, const std::string& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execlp("ip", "ip", "netns", "exec", lan.ns("a").c_str(), ShoalBin().c_str(), "run", scenario.c_str(), "--quiet",
-             "--rtf", "5", "--out", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
-
-// Waits until host `h` runs a process named `comm` (true) or `s` seconds pass.
-bool WaitForProcess(const Lan& lan, const std::string& h, const std::string& comm, double s) {
-  const auto end = Clock::now() + std::chrono::milliseconds(static_cast<long>(s * 1e3));
-  while (Clock::now() < end) {
-    for (pid_t p : lan.Pids(h)) {
-      if (Comm(p) == comm) return true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
 }
 
 TEST_F(MultiHost, KillingEveryProcessOfAHostAbortsAtOnceNamingTheHost) {
