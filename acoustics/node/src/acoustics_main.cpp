@@ -3,14 +3,17 @@
 
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
 
 namespace {
 const char* kUsage =
-    "usage: shoal-acoustics --scenario FILE --run-id ID [--seed N] [--resend-ms MS]\n"
+    "usage: shoal-acoustics --scenario FILE|--scenario-from-run --run-id ID [--seed N] [--resend-ms MS]\n"
+    "  --scenario-from-run  get the scenario from the launcher over LCM\n"
     "The scenario's acoustic channel (participant \"acoustics\"): reads every vehicle's\n"
     "<vehicle>.NAV, delivers <vehicle>.ACOMMS each window, publishes ACOUSTICS.STATS.\n"
     "  --seed N        run seed (default: the scenario's seed)\n"
     "  --resend-ms MS  re-request a missing NAV after MS (default: the scenario's resend_ms)\n"
+    "  --orchestrator-timeout-s S  exit (code 4) after S s without a word from the orchestrator\n"
     "exit codes: 0 run ended, 2 bad arguments or input, 3 runtime failure, 4 orchestrator gone\n";
 }
 
@@ -21,10 +24,10 @@ int main(int argc, char** argv) {
       [&](const runtime::Args& a) -> int {
         if (!a.positional().empty())
           throw std::invalid_argument("unexpected argument '" + a.positional().front() + "'");
-        if (a.Get("scenario").empty() || a.Get("run-id").empty()) {
-          throw std::invalid_argument("--scenario and --run-id are required");
+        if ((a.Get("scenario").empty() && !a.Has("scenario-from-run")) || a.Get("run-id").empty()) {
+          throw std::invalid_argument("--scenario (or --scenario-from-run) and --run-id are required");
         }
-        const auto scenario = runtime::LoadScenario(a.Get("scenario"));
+        const auto scenario = runtime::LoadNodeScenario(a);
         const long long seed = a.GetInt("seed", static_cast<long long>(scenario.seed));
         if (seed < 0) throw std::invalid_argument("--seed must be >= 0");
         const double resend_ms = a.GetDouble("resend-ms", scenario.resend_ms);
@@ -33,8 +36,14 @@ int main(int argc, char** argv) {
         timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(resend_ms * 1e3));
         runtime::Bus bus(runtime::BusConfigFromArgs(a));
         acoustics::AcousticsNode node(bus, scenario, a.Get("run-id"), static_cast<std::uint64_t>(seed), timing);
+        const runtime::RunWatch watch(bus, a);
         const bool ok = runtime::RunLoop(
-            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended(); }, std::chrono::seconds(30));
+            bus, [&](auto now) { node.Poll(now); }, [&] { return node.ended() || watch.lost(); },
+            std::chrono::seconds(30));
+        if (watch.lost()) {
+          std::cerr << "shoal-acoustics: " << watch.Describe() << "\n";
+          return 4;
+        }
         // Linger: the statistics stamped at the run's end feed the summary
         // and no participant needs them, so the launcher's recorder asks
         // again for a lost copy (docs/PROTOCOL.md, "The run's end").

@@ -17,6 +17,8 @@
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/launcher/children.hpp"
 #include "shoal/launcher/external_controllers.hpp"
+#include "shoal/launcher/placement.hpp"
+#include "shoal/launcher/preflight.hpp"
 #include "shoal/launcher/port_block.hpp"
 #include "shoal/launcher/recorder.hpp"
 #include "shoal/launcher/summary.hpp"
@@ -25,7 +27,10 @@
 #include "shoal/orchestrator/report.hpp"
 #include "shoal/runtime/json.hpp"
 #include "shoal/runtime/node_main.hpp"
+#include "shoal/runtime/run_files.hpp"
 #include "shoal/runtime/stamped.hpp"
+
+#include <shoal/file_request_t.hpp>
 
 namespace shoal::launcher {
 namespace fs = std::filesystem;
@@ -42,14 +47,6 @@ std::string UtcStamp() {
   return b;
 }
 
-std::vector<std::string> SplitWords(const std::string& s) {
-  std::istringstream in(s);
-  std::vector<std::string> out;
-  std::string w;
-  while (in >> w) out.push_back(w);
-  return out;
-}
-
 void Progress(bool quiet, std::int64_t sim_utime, std::int64_t duration_utime, double wall_s) {
   if (quiet) return;
   std::fprintf(stderr, "\rshoal: sim %8.1f / %.1f s  wall %6.1f s  RTF %7.0f", static_cast<double>(sim_utime) * 1e-6,
@@ -60,12 +57,47 @@ void Progress(bool quiet, std::int64_t sim_utime, std::int64_t duration_utime, d
 
 // ---- plan: everything decided before a process starts ----------------------
 
+// The TTL follows placement (docs/MULTIHOST.md): 0 keeps multicast on this
+// host, so a run with a node elsewhere needs at least 1; a scenario
+// (orchestrator.lcm_ttl) or the flags may raise it for multicast routers.
+void SetTtl(const runtime::Scenario& s, const RunOptions& opt, const std::vector<NodeSpec>& specs,
+            runtime::BusConfig* bus) {
+  if (opt.embedded) return;
+  std::string remote;
+  for (const auto& n : specs) {
+    if (!n.host.empty()) remote += (remote.empty() ? "" : ", ") + n.name + " on " + n.host;
+  }
+  if (!opt.ttl_given) bus->ttl = s.lcm_ttl >= 0 ? s.lcm_ttl : (remote.empty() ? 0 : 1);
+  if (bus->ttl == 0 && !remote.empty()) {
+    const std::string from = opt.ttl_given ? (bus->url.empty() ? "--lcm-ttl 0" : "--lcm-url ...?ttl=0")
+                                           : "orchestrator.lcm_ttl: 0";
+    throw runtime::ConfigError(s.file + ": " + from + " keeps multicast on this host, but " + remote +
+                               " (placement): use a TTL of 1 or more, or leave it out (it is then 1)");
+  }
+}
+
 struct Plan {
   RunContext ctx;
   std::vector<NodeSpec> specs;
   orchestrator::OrchestratorParams op;
   std::string log_path;
+  shoal::run_files_t files{};  // what remote nodes get at join time (n_files 0: no remote node needs it)
 };
+
+// Remote hosts need only Shoal installed: a remote node gets the scenario
+// and its models from the launcher over LCM (docs/MULTIHOST.md).
+void FilesOverLcm(const runtime::Scenario& s, Plan* p) {
+  for (auto& n : p->specs) {
+    if (n.host.empty()) continue;
+    for (std::size_t i = 0; i + 1 < n.argv.size(); ++i) {
+      if (n.argv[i] != "--scenario") continue;
+      if (p->files.n_files == 0) p->files = runtime::MakeRunFiles(s, p->ctx.run_id);
+      n.argv[i] = "--scenario-from-run";
+      n.argv.erase(n.argv.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      break;
+    }
+  }
+}
 
 Plan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const std::string& bin_dir,
               const std::string& out_dir) {
@@ -79,10 +111,16 @@ Plan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const st
   ctx.bus.run_id = ctx.run_id;
   ctx.timing.resend_after = std::chrono::microseconds(static_cast<std::int64_t>(scenario.resend_ms * 1000.0));
   ctx.out_dir = out_dir;
+  ctx.scenario_file = fs::absolute(scenario.file).lexically_normal().string();
+  ctx.orphan_s = scenario.orphan_s;
   p.log_path = out_dir + "/log.lcm";
 
   for (const auto& v : SectionValidators()) v(scenario);
+  ValidateRemoteShells(scenario);
   p.specs = BuildNodeSpecs(scenario, ctx);
+  ApplyPlacement(scenario, &p.specs);
+  SetTtl(scenario, opt, p.specs, &ctx.bus);
+  if (!opt.embedded) FilesOverLcm(scenario, &p);
 
   orchestrator::OrchestratorParams& op = p.op;
   op.run_id = ctx.run_id;
@@ -197,17 +235,19 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
 // ---- distributed: one process per node -------------------------------------
 
 std::vector<std::string> CommandFor(const NodeSpec& n, const runtime::Scenario& s, const RunContext& ctx) {
-  std::vector<std::string> argv;
-  if (!n.host.empty()) {
-    std::string tmpl = s.remote_shell;
-    const auto pos = tmpl.find("{host}");
-    if (pos != std::string::npos) tmpl.replace(pos, 6, n.host);
-    argv = SplitWords(tmpl);
-  }
-  argv.push_back(ctx.bin_dir + "/" + n.argv.front());
-  argv.insert(argv.end(), n.argv.begin() + 1, n.argv.end());
+  std::vector<std::string> argv = n.argv;
+  argv.front() = BinDirFor(s, n.host, ctx.bin_dir) + "/" + argv.front();
   for (const auto& a : runtime::BusFlagArgs(ctx.bus)) argv.push_back(a);
-  return argv;
+  if (ctx.orphan_s > 0) {
+    argv.push_back("--orchestrator-timeout-s");
+    argv.push_back(std::to_string(ctx.orphan_s));
+  }
+  return n.host.empty() ? argv : RemoteArgv(s, n.host, n.name, argv);
+}
+
+// "process 'rv'" or "process 'rv' on host hb" (every abort names the host).
+std::string ProcessName(const ChildProcess& c, const std::string& host) {
+  return "process '" + c.name() + "'" + (host.empty() ? "" : " on host " + host);
 }
 
 std::vector<std::string> OrchestratorCommand(const Plan& plan, const runtime::Scenario& scenario,
@@ -265,7 +305,12 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
       std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
     }
   };
-  runtime::Bus control(plan.ctx.bus);  // the launcher's own sends: aborts
+  runtime::Bus control(plan.ctx.bus);  // the launcher's own sends: aborts, the remote nodes' files
+  if (plan.files.n_files > 0) {
+    control.Subscribe<shoal::file_request_t>("SHOAL_FILES_REQUEST", [&](const shoal::file_request_t&, const std::string&) {
+      control.Publish("SHOAL_FILES", plan.files);
+    });
+  }
 
   std::vector<ChildProcess> children;
   std::vector<std::string> hosts;  // of each child
@@ -302,6 +347,7 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
     // Record in bursts: drain what is queued, then sleep 1 ms; the
     // sockets' buffers hold the traffic meanwhile.
     drain(0);
+    if (plan.files.n_files > 0) control.HandleOnce(0);
     std::this_thread::sleep_for(std::chrono::microseconds(1000));
     const auto now = WallClock::now();
     watch.Poll(now);
@@ -315,12 +361,18 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
     // A child that dies before the run ends aborts it at once, named. One
     // that exits on the run's RUN_END (a controller, a node) is done: the
     // recorder heard that RUN_END when the child did.
-    for (auto& c : children) {
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      auto& c = children[i];
       if (!c.exited() && c.Reap() && abort_reason.empty()) {
         drain(0);
         if (recorder && recorder->run_ended()) continue;
+        const std::string& host = hosts[i];
         abort_culprit = c.name();
-        abort_reason = DiedDuringRun(c);
+        const std::string log = fs::path(c.log_path()).filename().string(), tail = c.LogTail(5);
+        abort_reason = ProcessName(c, host) + " (pid " + std::to_string(c.pid()) +
+                       (host.empty() ? "" : ", its remote shell") + ") " + c.DescribeExit() +
+                       " while the run was going on; " +
+                       (tail.empty() ? log + " is empty" : "last lines of " + log + ":\n" + tail);
         give_up = now + std::chrono::seconds(3);
       }
     }
@@ -467,6 +519,17 @@ RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt_in, const
       res.status = "no-multicast";
       res.abort_reason = NoMulticastHelp(why);
       return res;
+    }
+    // Across hosts: each host's reach to and from this one, through its template.
+    if (!RemoteHosts(plan.specs).empty()) {
+      fs::create_directories(res.out_dir);
+      const std::string problems = PreflightHosts(scenario, plan.ctx, plan.specs, 3.0);
+      if (!problems.empty()) {
+        res.exit_code = kExitEnvironment;
+        res.status = "no-multicast";
+        res.abort_reason = problems + "The run did not start (docs/MULTIHOST.md, \"Troubleshooting\").\n";
+        return res;
+      }
     }
   }
   fs::create_directories(res.out_dir);

@@ -47,6 +47,12 @@ std::string ExpandControllerCommand(const std::string& command_template, const C
 // The udpm URL that carries `channel` (the bus's one URL in single-URL mode).
 std::string ChannelUrl(const runtime::BusConfig& bus, const std::string& channel);
 
+// Replaces every {name} of `t` by values[name] ({{ and }} are literal
+// braces). Throws std::invalid_argument starting with `what` on an unknown
+// placeholder (with hints[name] when given) or an unmatched brace.
+std::string ExpandTemplate(const std::string& t, const std::map<std::string, std::string>& values,
+                           const std::string& what, const std::map<std::string, std::string>& hints = {});
+
 // Quotes a word for /bin/sh when it needs it.
 std::string ShellQuote(const std::string& word);
 
