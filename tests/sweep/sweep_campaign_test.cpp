@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "../common/process.hpp"
+#include "sweep_test_util.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -17,6 +18,7 @@ using shoal::testing::ReadFile;
 using shoal::testing::RunCmd;
 using shoal::testing::ShoalBin;
 using shoal::testing::TempDir;
+using shoal::testing::WithoutWallClock;
 using shoal::testing::WriteFile;
 
 const std::string kHotbunk = std::string(SHOAL_SOURCE_DIR) + "/scenarios/hotbunk.yaml";
@@ -33,17 +35,6 @@ std::string TinyCampaign(const std::string& dir, int duration_s = 60) {
 }
 
 std::string Sweep(const std::string& args) { return ShoalBin() + " sweep " + args; }
-
-// results.csv without its wall-clock columns (the last two).
-std::string WithoutWallClock(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
 
 long Lines(const std::string& s) { return static_cast<long>(std::count(s.begin(), s.end(), '\n')); }
 

@@ -8,23 +8,16 @@
 #include <sstream>
 
 #include "../common/process.hpp"
+#include "sweep_test_util.hpp"
 
 namespace {
 using shoal::testing::ReadFile;
 using shoal::testing::RunCmd;
 using shoal::testing::ShoalBin;
 using shoal::testing::TempDir;
+using shoal::testing::WithoutWallClock;
 using shoal::testing::WriteFile;
 
-std::string WithoutWallClock(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
 
 TEST(SweepDistributed, SameResultsAsEmbedded) {
   TempDir d;

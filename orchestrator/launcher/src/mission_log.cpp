@@ -12,6 +12,7 @@
 #include <shoal/vehicle_command_t.hpp>
 
 #include "shoal/runtime/json.hpp"
+#include "shoal/viewer/log_reader.hpp"
 #include "shoal/viewer/run_data.hpp"
 
 namespace shoal::launcher {
@@ -87,8 +88,9 @@ bool EventBefore(const MissionEvent& a, const MissionEvent& b) {
 namespace {
 // Decodes `ev` into `m` if it is a fresh message of this run, counting why not.
 template <class Msg>
-bool Accept(const lcm::LogEvent& ev, const std::string& run_id, Deduplicator* dedup, ScanCounts* n, Msg* m) {
-  if (m->decode(ev.data, 0, ev.datalen) < 0) {
+bool Accept(const viewer::LogEvent& ev, const std::string& ch, const std::string& run_id, Deduplicator* dedup,
+            ScanCounts* n, Msg* m) {
+  if (m->decode(ev.data, 0, static_cast<int>(ev.size)) < 0) {
     ++n->undecodable;
     return false;
   }
@@ -96,7 +98,7 @@ bool Accept(const lcm::LogEvent& ev, const std::string& run_id, Deduplicator* de
     ++n->other_runs;
     return false;
   }
-  if (!dedup->Fresh(ev.channel, m->utime)) {
+  if (!dedup->Fresh(ch, m->utime)) {
     ++n->duplicates;
     return false;
   }
@@ -107,19 +109,28 @@ bool Accept(const lcm::LogEvent& ev, const std::string& run_id, Deduplicator* de
 ScanCounts ScanRunLog(const std::string& path, const std::string& run_id, bool states, LogSink& sink,
                       const std::function<void(const shoal::acoustic_stats_t&)>& stats) {
   ScanCounts n;
-  lcm::LogFile f(path, "r");
-  if (!f.good()) return n;
+  // Shoal's buffered reader (orchestrator/viewer/log_reader.hpp): lcm::LogFile
+  // costs an lseek per event, a third of a hot-bunking run's CPU in the two passes.
+  std::optional<viewer::LogReader> f;
+  try {
+    f.emplace(path);
+  } catch (const std::runtime_error&) {
+    return n;
+  }
   Deduplicator dedup;
-  while (const lcm::LogEvent* ev = f.readNextEvent()) {
-    const std::string& ch = ev->channel;
+  viewer::LogEvent event;
+  std::string ch;
+  while (f->Next(&event)) {
+    const viewer::LogEvent* ev = &event;
+    ch.assign(event.channel);
     if (states && EndsWith(ch, ".STATE")) {
       shoal::vehicle_state_t s;
-      if (!Accept(*ev, run_id, &dedup, &n, &s)) continue;
+      if (!Accept(*ev, ch, run_id, &dedup, &n, &s)) continue;
       ++n.states;
       sink.OnState(s);
     } else if (!states && EndsWith(ch, ".COMMAND")) {
       shoal::vehicle_command_t c;
-      if (!Accept(*ev, run_id, &dedup, &n, &c)) continue;
+      if (!Accept(*ev, ch, run_id, &dedup, &n, &c)) continue;
       ++n.commands;
       const std::string vehicle = ch.substr(0, ch.size() - 8);
       for (std::size_t i = 0; i < c.events.size(); ++i) {
@@ -127,16 +138,16 @@ ScanCounts ScanRunLog(const std::string& path, const std::string& run_id, bool s
       }
     } else if (!states && stats && ch == kStatsChannel) {
       shoal::acoustic_stats_t a;
-      if (!Accept(*ev, run_id, &dedup, &n, &a)) continue;
+      if (!Accept(*ev, ch, run_id, &dedup, &n, &a)) continue;
       ++n.stats;
       stats(a);
     } else if (!states && EndsWith(ch, ".CLAMPS")) {
       shoal::command_clamps_t c;
-      if (!Accept(*ev, run_id, &dedup, &n, &c)) continue;
+      if (!Accept(*ev, ch, run_id, &dedup, &n, &c)) continue;
       sink.OnClamps(c);
     } else if (!states && ch == "SHOAL_RUN_END") {
       shoal::run_end_t e;
-      if (e.decode(ev->data, 0, ev->datalen) < 0 || e.run_id != run_id) continue;  // repeated copies agree
+      if (e.decode(ev->data, 0, static_cast<int>(ev->size)) < 0 || e.run_id != run_id) continue;  // repeated copies agree
       sink.OnRunEnd(e.utime);
     }
   }

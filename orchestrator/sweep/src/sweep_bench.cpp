@@ -1,4 +1,5 @@
 // `shoal bench sweep` (docs/BENCHMARKS.md, "Campaigns").
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -37,7 +38,15 @@ struct Row {
   double run_wall_s{0};  // mean mission proper (first grant to the end)
   double overhead{0};    // (wall - run) / run: the sweep's own cost
   double outside{0};     // (wall - run_wall) / run_wall: everything but the mission proper
+  double cpu_s{0};       // CPU (user + system) of the children per mission
 };
+
+double ChildrenCpuS() {
+  rusage u{};
+  ::getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 Row Measure(const Campaign& c, int jobs, const std::string& out, const std::string& bin_dir) {
   fs::remove_all(out);
@@ -48,8 +57,10 @@ Row Measure(const Campaign& c, int jobs, const std::string& out, const std::stri
   o.bin_dir = bin_dir;
   std::vector<int> all;
   for (int i = 0; i < c.plan.runs(); ++i) all.push_back(i);
+  const double cpu0 = ChildrenCpuS();
   const ExecResult r = Execute(c, all, out, o);
   Row row;
+  row.cpu_s = r.done > 0 ? (ChildrenCpuS() - cpu0) / r.done : 0.0;
   row.missions_per_s = r.wall_s > 0 ? r.done / r.wall_s : 0.0;
   double wall = 0, run = 0, mission = 0;
   for (int i = 0; i < c.plan.runs(); ++i) {
@@ -111,11 +122,11 @@ int SweepBenchMain(int argc, char** argv, const std::string& bin_dir, const std:
   }
   std::printf("shoal bench sweep: %d missions of %s (embedded), %d cores\n", runs, fs::path(scenario).filename().c_str(),
               cores);
-  std::printf("%5s %11s %14s %12s %14s %10s %14s\n", "jobs", "missions/s", "fork->result s", "shoal run s",
-              "mission run s", "overhead", "beyond mission");
+  std::printf("%5s %11s %14s %12s %14s %10s %14s %15s\n", "jobs", "missions/s", "fork->result s", "shoal run s",
+              "mission run s", "overhead", "beyond mission", "CPU s/mission");
   auto print = [](int j, const Row& r) {
-    std::printf("%5d %11.3f %14.3f %12.3f %14.3f %9.1f%% %13.1f%%\n", j, r.missions_per_s, r.wall_s, r.run_s, r.run_wall_s,
-                100 * r.overhead, 100 * r.outside);
+    std::printf("%5d %11.3f %14.3f %12.3f %14.3f %9.1f%% %13.1f%% %15.3f\n", j, r.missions_per_s, r.wall_s, r.run_s,
+                r.run_wall_s, 100 * r.overhead, 100 * r.outside, r.cpu_s);
   };
   const Row one = Measure(c, 1, dir + "/jobs1", bin_dir);
   print(1, one);
@@ -123,7 +134,9 @@ int SweepBenchMain(int argc, char** argv, const std::string& bin_dir, const std:
   print(jobs, many);
   std::printf("overhead: the sweep's own time per run (fork, the run's scenario, scenario.yaml, result.json, the\n"
               "log's removal) over `shoal run`'s (launcher::Run: setup, mission, summary); beyond mission: all but\n"
-              "the mission proper (first grant to the end), the summary's two passes over log.lcm included.\n");
+              "the mission proper (first grant to the end), the summary's two passes over log.lcm included.\n"
+              "CPU s/mission: the missions' own CPU (user + system); equal at 1 and N jobs means the runs do\n"
+              "not slow each other down, so missions/s scales with the cores the machine grants.\n");
   std::printf("speed-up %d jobs / 1 job: %.2fx (target on 2 cores: >= 1.8x); overhead target: <= 5 %%\n", jobs,
               one.missions_per_s > 0 ? many.missions_per_s / one.missions_per_s : 0.0);
   if (!a.Has("keep")) fs::remove_all(dir);
