@@ -1,6 +1,7 @@
 #include "shoal/sweep/sweep.hpp"
 
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -172,8 +173,12 @@ ExecResult Execute(const Campaign& c, const std::vector<int>& indices, const std
       const std::string rd = out_dir + "/runs/" + p.RunName(index);
       fs::remove_all(rd);  // what an interrupted run left
       fs::create_directories(rd);
+      const pid_t sweep_pid = ::getpid();
       const pid_t pid = ::fork();
       if (pid == 0) {
+        // A sweep killed outright (SIGKILL, a lost batch node) takes its missions along.
+        ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (::getppid() != sweep_pid) ::_exit(launcher::kExitEnvironment);  // it died before prctl
         const int fd = ::open((rd + "/shoal-run.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (fd >= 0) {
           ::dup2(fd, 1);
