@@ -11,3 +11,4 @@ shoal_add_test(orchestrator_runtime_test LABEL integration NETNS OWN_MAIN TIMEOU
   SOURCES runtime_test.cpp DEPS shoal_runtime)
 add_dependencies(orchestrator_runtime_test shoal)
 shoal_add_test(ports_test LABEL unit SOURCES ports_test.cpp DEPS shoal_launcher)
+shoal_add_test(lanes_test LABEL unit TIMEOUT 300 SOURCES lanes_test.cpp DEPS shoal_launcher)

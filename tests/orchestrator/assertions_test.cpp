@@ -258,7 +258,7 @@ TEST(Assertions, TerrainFollowingKinds) {
   ASSERT_EQ(specs.size(), want.size());
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const AssertionResult r = Evaluate(specs[i], log);
-    EXPECT_EQ(r.passed, want[i]) << i << ": " << specs[i].kind << ": " << r.detail;
+    EXPECT_EQ(r.passed, want[i]) << i << ": " << AssertionKindName(specs[i].kind) << ": " << r.detail;
   }
   EXPECT_EQ(Evaluate(specs[0], log).detail, "bottom lock in 10 of 11 STATEs (90.9 %, want >= 100 %)");
   EXPECT_EQ(Evaluate(specs[5], log).detail, "15 substeps in contact with the seabed (want <= 0)");

@@ -26,6 +26,13 @@ void InitOdeOnce() {
   dAllocateODEDataForThread(dAllocateMaskAll);
 }
 
+// ODE's per-thread data, once on every thread that steps a vehicle (an
+// embedded run steps vehicles on several threads: launcher/lanes.hpp).
+void InitOdeThread() {
+  thread_local const bool ready = (InitOdeOnce(), true);
+  (void)ready;
+}
+
 Eigen::Matrix3d FromOde(const dReal* r) {
   Eigen::Matrix3d m;
   for (int i = 0; i < 3; ++i)
@@ -252,6 +259,7 @@ VehicleSim& VehicleSim::operator=(VehicleSim&&) noexcept = default;
 
 void VehicleSim::Step(const ActuatorCommand& cmd, const WaterSample& water, double dt_s) {
   if (!(dt_s > 0.0)) throw std::invalid_argument("VehicleSim::Step: dt_s must be > 0");
+  InitOdeThread();
   Impl& s = *impl_;
   const VehicleParams& p = s.p;
   s.act = StepActuators(p, cmd, s.act, dt_s);

@@ -37,13 +37,16 @@ using runtime::WallClock;
 namespace {
 const char* kBenchUsage =
     "usage: shoal bench sync [--participants 1,2,4,8,16] [--windows W] [--mode embedded|memq|distributed|all]\n"
-    "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--duration-s S] [--lcm-url URL] [--view] [--repeat N]\n"
+    "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--threads 1,C] [--duration-s S] [--lcm-url URL]\n"
+    "                           [--view] [--repeat N]\n"
     "       shoal bench loss [--scenario FILE] [--loss 0,5,20] [--repeat N]\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
     "Distributed mode needs udpm multicast (see `shoal run --help`).\n"
     "mission: RTF of a whole scenario (default scenarios/hotbunk.yaml) embedded and\n"
     "distributed, and of a fleet of N circling yo-yo vehicles (distributed).\n"
+    "Embedded rows run on each thread count of --threads (default 1 and the C\n"
+    "cores), and print each fleet's speed-up over one thread.\n"
     "With --lcm-url udpm://G:P?ttl=0 every distributed row is run twice: on\n"
     "Shoal's per-channel ports and on that one URL (single-URL mode, its cost).\n"
     "loss: the scenario (default hotbunk) distributed, each in a private network\n"
@@ -137,8 +140,6 @@ SyncBenchRow BenchSync(bool embedded, int n, long long windows, const runtime::B
   return r;
 }
 
-namespace {
-
 std::string FleetScenario(int n, double duration_s, const std::string& source_dir) {
   std::string y = "name: fleet" + std::to_string(n) + "\nseed: 5\nduration_s: " + std::to_string(duration_s) +
                   "\nworld: {origin_lat_deg: 36.8, origin_lon_deg: -121.9, seabed_depth_m: 200}\n"
@@ -152,11 +153,15 @@ std::string FleetScenario(int n, double duration_s, const std::string& source_di
   return y;
 }
 
+namespace {
+
 int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   const std::string source_dir = SHOAL_SOURCE_DIR_FOR_BENCH;
   const std::string scenario = a.Get("scenario", source_dir + "/scenarios/hotbunk.yaml");
   const unsigned cores = std::thread::hardware_concurrency();
   const std::vector<int> fleet = a.GetIntList("fleet", "1,2,4,8", 1, 64);  // bad flags before any run
+  const std::vector<int> threads =
+      a.GetIntList("threads", cores > 1 ? "1," + std::to_string(cores) : "1", 1, 1024);
   RunOptions o;
   o.quiet = true;
   o.bus = runtime::BusConfigFromArgs(a);
@@ -164,7 +169,7 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   const bool udpm = runtime::UdpmSelfTest(o.bus, 500, &why);
   if (!udpm) std::cerr << NoMulticastHelp(why) << "(distributed rows skipped)\n";
   std::printf("shoal bench mission: %u cores (every node of a distributed run shares them)\n", cores);
-  std::printf("%-34s %-12s %10s %10s %10s\n", "scenario", "mode", "sim s", "wall s", "RTF");
+  std::printf("%-34s %-12s %7s %10s %10s %10s\n", "scenario", "mode", "threads", "sim s", "wall s", "RTF");
   // --lcm-url: each distributed row on the per-channel ports (same group and
   // base port) and then on the one URL.
   std::vector<runtime::BusConfig> wires = {o.bus};
@@ -176,9 +181,11 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   const int repeat = static_cast<int>(a.GetInt("repeat", view ? 3 : 1));
   if (repeat < 1) throw std::invalid_argument("--repeat must be at least 1");
   // One run; with_view: the live viewer taps the recorder and a client reads its stream.
-  auto once = [&](const runtime::Scenario& s, bool embedded, const runtime::BusConfig& bus, bool with_view) {
+  auto once = [&](const runtime::Scenario& s, bool embedded, int n_threads, const runtime::BusConfig& bus,
+                  bool with_view) {
     RunOptions opt = o;
     opt.embedded = embedded;
+    opt.threads = n_threads;
     opt.bus = bus;
     const std::string mode = embedded ? "embedded" : bus.single_url() ? "dist-1url" : "distributed";
     opt.out_dir = "/tmp/shoal-bench-mission-" + std::to_string(::getpid()) + "-" + s.name + "-" + mode;
@@ -206,41 +213,47 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   };
   // Median RTF of `repeat` runs (alternating with and without the view, so
   // a busy spell of the machine hits both). Returns the median RTF.
-  auto run_row = [&](const runtime::Scenario& s, bool embedded, const runtime::BusConfig& bus) {
+  auto run_row = [&](const runtime::Scenario& s, bool embedded, int n_threads, const runtime::BusConfig& bus) {
     std::vector<double> plain, viewed;
     RunResult r;
     for (int k = 0; k < repeat; ++k) {
-      r = once(s, embedded, bus, false);
+      r = once(s, embedded, n_threads, bus, false);
       plain.push_back(r.rtf);
-      if (view) viewed.push_back(once(s, embedded, bus, true).rtf);
+      if (view) viewed.push_back(once(s, embedded, n_threads, bus, true).rtf);
     }
     auto median = [](std::vector<double> v) {
       std::sort(v.begin(), v.end());
       return v.empty() ? 0.0 : v[v.size() / 2];
     };
     const std::string mode = embedded ? "embedded" : bus.single_url() ? "dist-1url" : "distributed";
-    std::printf("%-34s %-12s %10.1f %10.2f %10.0f%s\n", s.name.c_str(), mode.c_str(), r.sim_s, r.run_wall_s,
+    const std::string th = embedded ? std::to_string(n_threads) : "-";
+    std::printf("%-34s %-12s %7s %10.1f %10.2f %10.0f%s\n", s.name.c_str(), mode.c_str(), th.c_str(), r.sim_s,
+                r.run_wall_s,
                 median(plain), r.status == "complete" ? "" : ("  (" + r.status + ": " + r.abort_reason + ")").c_str());
     if (view) {
       const double m = median(plain), mv = median(viewed);
-      std::printf("%-34s %-12s %10s %10s %10.0f   live view costs %.1f %% RTF\n", (s.name + " +view").c_str(),
-                  mode.c_str(), "", "", mv, m > 0 ? 100.0 * (m - mv) / m : 0.0);
+      std::printf("%-34s %-12s %7s %10s %10s %10.0f   live view costs %.1f %% RTF\n", (s.name + " +view").c_str(),
+                  mode.c_str(), th.c_str(), "", "", mv, m > 0 ? 100.0 * (m - mv) / m : 0.0);
     }
     std::fflush(stdout);
     return r.status == "complete" ? median(plain) : 0.0;
   };
   // RTF per fleet size and mode, for the cost per added vehicle.
   std::map<std::string, std::map<int, double>> fleet_rtf;
+  std::map<int, std::map<int, double>> threads_rtf;  // fleet size -> threads -> RTF (embedded)
   auto row = [&](const runtime::Scenario& s, bool embedded, int fleet_size = 0) {
     if (embedded) {
       runtime::BusConfig bus = wires.front();
       bus.embedded = true;
-      const double rtf = run_row(s, true, bus);
-      if (fleet_size > 0) fleet_rtf["embedded"][fleet_size] = rtf;
+      for (const int t : threads) {
+        const double rtf = run_row(s, true, t, bus);
+        if (fleet_size > 0 && t == threads.front()) fleet_rtf["embedded"][fleet_size] = rtf;
+        if (fleet_size > 0) threads_rtf[fleet_size][t] = rtf;
+      }
       return;
     }
     for (const auto& bus : wires) {
-      const double rtf = run_row(s, false, bus);
+      const double rtf = run_row(s, false, 0, bus);
       if (fleet_size > 0) fleet_rtf[bus.single_url() ? "dist-1url" : "distributed"][fleet_size] = rtf;
     }
   };
@@ -269,6 +282,17 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
         std::printf("  %-12s N=%-3d RTF %7.0f  %8.1f us per sim s per added vehicle\n", mode.c_str(), n, rtf, per);
       }
     }
+    // Embedded runs on more threads: RTF over the first thread count's, same bench run.
+    if (threads.size() > 1) {
+      std::printf("\nembedded speed-up over %d thread(s), same bench run:\n", threads.front());
+      for (const auto& [n, by_t] : threads_rtf) {
+        const double base = by_t.count(threads.front()) ? by_t.at(threads.front()) : 0.0;
+        for (const auto& [t, rtf] : by_t) {
+          if (t == threads.front() || base <= 0) continue;
+          std::printf("  fleet of %-3d %3d threads  RTF %7.0f  %5.2fx\n", n, t, rtf, rtf / base);
+        }
+      }
+    }
   } catch (const runtime::ConfigError& e) {
     std::cerr << "shoal bench mission: " << e.what() << "\n";
     return kExitUsage;
@@ -293,17 +317,6 @@ std::string Sh(const std::string& cmd, int* rc = nullptr) {
   while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
   const int st = ::pclose(p);
   if (rc) *rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
-}
-
-// Every participant's state digest, in the report's (name) order.
-std::vector<std::string> Digests(const std::string& summary_json) {
-  std::vector<std::string> out;
-  const std::string key = "\"state_digest\":";
-  for (std::size_t at = summary_json.find(key); at != std::string::npos; at = summary_json.find(key, at + 1)) {
-    const std::size_t b = at + key.size();
-    out.push_back(summary_json.substr(b, summary_json.find_first_of(",}", b) - b));
-  }
   return out;
 }
 
@@ -336,7 +349,7 @@ int LossBench(const runtime::Args& a, const std::string& bin_dir) {
     std::cerr << "shoal bench loss: the embedded reference run failed (exit " << rc << ")\n";
     return rc;
   }
-  const auto reference = Digests(ReadAll(tmp + "/embedded/summary.json"));
+  const auto reference = StateDigests(ReadAll(tmp + "/embedded/summary.json"));
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("shoal bench loss: %s distributed, %u cores; each rate in its own network namespace\n",
               std::filesystem::path(scenario).filename().c_str(), cores);
@@ -370,7 +383,7 @@ int LossBench(const runtime::Args& a, const std::string& bin_dir) {
       for (std::size_t at = summary.find(key); at != std::string::npos; at = summary.find(key, at + 1)) {
         resends += std::atol(summary.c_str() + at + key.size());
       }
-      const bool same = !summary.empty() && Digests(summary) == reference;
+      const bool same = !summary.empty() && StateDigests(summary) == reference;
       if (!same || (rc != 0 && rc != 1)) ++failures;
       std::printf("%8d %8lld %10.0f %13.0f%% %12.1f %12ld %10s%s\n", rate, r + 1, rtf,
                   lossless > 0 ? 100.0 * rtf / lossless : 0.0, windows > 0 ? run_wall * 1e6 / windows : 0.0,

@@ -106,6 +106,7 @@ std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunCont
     n.name = v.name;
     n.kind = "vehicle";
     n.host = v.host;
+    n.lane_group = v.name;
     n.argv = Common("shoal-vehicle", s, ctx);
     n.argv.push_back("--name");
     n.argv.push_back(v.name);
@@ -149,6 +150,7 @@ std::vector<NodeSpec> ControllerNodeSpecs(const runtime::Scenario& s, const RunC
     n.kind = "controller";
     n.participant = false;  // an external LCM client: STATE in, COMMAND out
     n.host = v.host;
+    n.lane_group = v.name;
     // Pinned to this run: a controller never adopts another run's STATEs.
     n.argv = {"shoal-controller", "--scenario", s.file, "--vehicle", v.name, "--run-id", ctx.run_id};
     n.outputs = {v.name + ".COMMAND"};

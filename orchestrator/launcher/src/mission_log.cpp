@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <stdexcept>
 #include <tuple>
 
 #include <shoal/run_end_t.hpp>
@@ -152,6 +154,54 @@ std::optional<std::int64_t> RunEndInLog(const std::string& path, const std::stri
   return end.utime;
 }
 
+// ---------------------------------------------------------------- assertion kinds
+
+namespace {
+struct KindRow {
+  AssertionKind kind;
+  const char* name;
+};
+constexpr KindRow kKinds[] = {
+    {AssertionKind::kEvent, "event"},
+    {AssertionKind::kNoEvent, "no_event"},
+    {AssertionKind::kRangeBelow, "range_below"},
+    {AssertionKind::kDepthWithin, "depth_within"},
+    {AssertionKind::kPitchWithin, "pitch_within"},
+    {AssertionKind::kSpeedMean, "speed_mean"},
+    {AssertionKind::kYawRateMean, "yaw_rate_mean"},
+    {AssertionKind::kFinalDepth, "final_depth"},
+    {AssertionKind::kAcousticStat, "acoustic_stat"},
+    {AssertionKind::kSensorWithin, "sensor_within"},
+    {AssertionKind::kBottomLock, "bottom_lock"},
+    {AssertionKind::kNoSeabedContact, "no_seabed_contact"},
+    {AssertionKind::kDepthReaches, "depth_reaches"},
+};
+
+bool OneOfKinds(AssertionKind k, std::initializer_list<AssertionKind> kinds) {
+  return std::find(kinds.begin(), kinds.end(), k) != kinds.end();
+}
+
+AssertionKind KindNamed(const std::string& name) {
+  for (const auto& r : kKinds) {
+    if (name == r.name) return r.kind;
+  }
+  throw std::logic_error("no assertion kind '" + name + "'");  // OneOf checked the name
+}
+}  // namespace
+
+const char* AssertionKindName(AssertionKind k) {
+  for (const auto& r : kKinds) {
+    if (r.kind == k) return r.name;
+  }
+  return "?";
+}
+
+std::vector<std::string> AssertionKindNames() {
+  std::vector<std::string> out;
+  for (const auto& r : kKinds) out.emplace_back(r.name);
+  return out;
+}
+
 std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list, const std::vector<std::string>* vehicles) {
   auto known = [&](const runtime::ConfigNode& n, const char* key, const std::string& name) {
     if (vehicles && std::find(vehicles->begin(), vehicles->end(), name) == vehicles->end()) {
@@ -163,15 +213,14 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list, cons
     n.AllowKeys({"name", "kind", "vehicle", "other", "match", "value", "tolerance", "min", "max", "after_s",
                  "before_s", "stat", "field", "max_gap_s"});
     AssertionSpec a;
-    a.kind = n.OneOf("kind", {"event", "no_event", "range_below", "depth_within", "pitch_within", "speed_mean",
-                              "yaw_rate_mean", "final_depth", "acoustic_stat", "sensor_within", "bottom_lock",
-                              "no_seabed_contact", "depth_reaches"}, "");
-    if (a.kind.empty()) n.Fail("kind", "required key is missing");
-    a.name = n.String("name", a.kind);
+    const std::string kind = n.OneOf("kind", AssertionKindNames(), "");
+    if (kind.empty()) n.Fail("kind", "required key is missing");
+    a.kind = KindNamed(kind);
+    a.name = n.String("name", kind);
     a.after_s = n.Double("after_s", 0.0, 1e9, 0.0);
     a.before_s = n.Double("before_s", 0.0, 1e18, 1e18);
     if (a.before_s < a.after_s) n.Fail("before_s", "must not be earlier than after_s");
-    if (a.kind == "acoustic_stat") {
+    if (a.kind == AssertionKind::kAcousticStat) {
       a.stat = n.OneOf("stat", AcousticStatNames(), "");
       if (a.stat.empty()) n.Fail("stat", "required key is missing");
       a.min = n.Double("min", 0.0, 1e18, 0.0);
@@ -180,13 +229,13 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list, cons
       a.vehicle = n.String("vehicle");
       known(n, "vehicle", a.vehicle);
     }
-    if (a.kind == "event" || a.kind == "no_event") a.match = n.String("match");
-    if (a.kind == "range_below") {
+    if (a.kind == AssertionKind::kEvent || a.kind == AssertionKind::kNoEvent) a.match = n.String("match");
+    if (a.kind == AssertionKind::kRangeBelow) {
       a.other = n.String("other");
       known(n, "other", a.other);
       a.value = n.Double("value", 0.0, 1e7);
     }
-    if (a.kind == "sensor_within") {
+    if (a.kind == AssertionKind::kSensorWithin) {
       a.stat = n.OneOf("field", {"temperature_degc", "salinity_psu", "chlorophyll_ugpl", "altitude_m", "seabed_depth_m",
                                  "depth_m"}, "");
       if (a.stat.empty()) n.Fail("field", "required key is missing");
@@ -194,18 +243,19 @@ std::vector<AssertionSpec> ParseAssertions(const runtime::ConfigNode& list, cons
     } else if (n.Has("max_gap_s")) {
       n.Fail("max_gap_s", "only allowed with kind: sensor_within");
     }
-    if (a.kind == "depth_within" || a.kind == "pitch_within" || a.kind == "final_depth" || a.kind == "sensor_within") {
+    if (OneOfKinds(a.kind, {AssertionKind::kDepthWithin, AssertionKind::kPitchWithin, AssertionKind::kFinalDepth,
+                            AssertionKind::kSensorWithin})) {
       a.min = n.Double("min", -1e4, 1e5, -1e4);
       a.max = n.Double("max", -1e4, 1e5, 1e5);
       if (a.min > a.max) n.Fail("min", "must not exceed max");
     }
-    if (a.kind == "speed_mean" || a.kind == "yaw_rate_mean") {
+    if (a.kind == AssertionKind::kSpeedMean || a.kind == AssertionKind::kYawRateMean) {
       a.value = n.Double("value", -100.0, 100.0);
       a.tolerance = n.Double("tolerance", 0.0, 100.0);
     }
-    if (a.kind == "bottom_lock") a.min = n.Double("min", 0.0, 1.0, 1.0);  // fraction of STATEs locked
-    if (a.kind == "depth_reaches") a.value = n.Double("value", 0.0, 11000.0);  // deepest depth must reach it
-    if (a.kind == "no_seabed_contact") a.max = n.Double("max", 0.0, 1e12, 0.0);  // contact substeps allowed
+    if (a.kind == AssertionKind::kBottomLock) a.min = n.Double("min", 0.0, 1.0, 1.0);  // fraction of STATEs locked
+    if (a.kind == AssertionKind::kDepthReaches) a.value = n.Double("value", 0.0, 11000.0);  // deepest must reach it
+    if (a.kind == AssertionKind::kNoSeabedContact) a.max = n.Double("max", 0.0, 1e12, 0.0);  // contact substeps allowed
     out.push_back(a);
   }
   return out;
@@ -281,7 +331,7 @@ AssertionEvaluator::AssertionEvaluator(AssertionEvaluator&&) noexcept = default;
 
 void AssertionEvaluator::OnEvent(const MissionEvent& e) {
   Impl& s = *impl_;
-  if (s.a.kind != "event" && s.a.kind != "no_event") return;
+  if (s.a.kind != AssertionKind::kEvent && s.a.kind != AssertionKind::kNoEvent) return;
   if (e.vehicle != s.a.vehicle || e.text.find(s.a.match) == std::string::npos || !s.InWindow(e.utime)) return;
   if (!s.match || EventBefore(e, *s.match)) s.match = e;
 }
@@ -291,8 +341,8 @@ void AssertionEvaluator::SetRunEnd(std::optional<std::int64_t> utime) { impl_->r
 
 void AssertionEvaluator::OnState(const shoal::vehicle_state_t& st) {
   Impl& s = *impl_;
-  const std::string& k = s.a.kind;
-  if (k == "range_below") {
+  const AssertionKind k = s.a.kind;
+  if (k == AssertionKind::kRangeBelow) {
     if (st.vehicle == s.a.vehicle) s.OnRangeState(st, true);
     if (st.vehicle == s.a.other) {
       s.any_other = true;
@@ -303,7 +353,7 @@ void AssertionEvaluator::OnState(const shoal::vehicle_state_t& st) {
   }
   if (st.vehicle != s.a.vehicle) return;
   if (!s.last || st.utime > s.last->utime) s.last = st;
-  if (k == "no_seabed_contact") {
+  if (k == AssertionKind::kNoSeabedContact) {
     if (!s.InWindow(st.utime)) return;
     if (!s.contact_first) s.contact_first = st.truth.seabed_contact_substeps;
     s.contact_last = st.truth.seabed_contact_substeps;
@@ -312,11 +362,11 @@ void AssertionEvaluator::OnState(const shoal::vehicle_state_t& st) {
   }
   if (!s.InWindow(st.utime)) return;
   double x = 0;
-  if (k == "depth_within" || k == "depth_reaches") x = st.truth.depth_m;
-  if (k == "pitch_within") x = st.truth.rpy_rad[1] * kRadToDeg;
-  if (k == "speed_mean") x = Speed(st);
-  if (k == "yaw_rate_mean") x = st.truth.w_body_radps[2];
-  if (k == "sensor_within") {
+  if (k == AssertionKind::kDepthWithin || k == AssertionKind::kDepthReaches) x = st.truth.depth_m;
+  if (k == AssertionKind::kPitchWithin) x = st.truth.rpy_rad[1] * kRadToDeg;
+  if (k == AssertionKind::kSpeedMean) x = Speed(st);
+  if (k == AssertionKind::kYawRateMean) x = st.truth.w_body_radps[2];
+  if (k == AssertionKind::kSensorWithin) {
     const std::int64_t from = s.prev_utime ? *s.prev_utime : static_cast<std::int64_t>(std::llround(s.a.after_s * 1e6));
     if (st.utime - from > s.gap) {
       s.gap = st.utime - from;
@@ -330,7 +380,7 @@ void AssertionEvaluator::OnState(const shoal::vehicle_state_t& st) {
       return;
     }
   }
-  if (k == "bottom_lock" && st.dvl_bottom_lock) ++s.locked;
+  if (k == AssertionKind::kBottomLock && st.dvl_bottom_lock) ++s.locked;
   s.lo = std::min(s.lo, x);
   s.hi = std::max(s.hi, x);
   s.sum += x;
@@ -341,7 +391,7 @@ AssertionResult AssertionEvaluator::Result() const {
   const Impl& s = *impl_;
   const AssertionSpec& a = s.a;
   AssertionResult r{a.name, false, ""};
-  if (a.kind == "acoustic_stat") {
+  if (a.kind == AssertionKind::kAcousticStat) {
     if (!s.stats) {
       r.detail = "no acoustic statistics in the log";
       return r;
@@ -353,12 +403,12 @@ AssertionResult AssertionEvaluator::Result() const {
     r.detail = a.stat + " = " + std::to_string(v.at(a.stat)) + " (want " + Fmt("%g", a.min) + ".." + Fmt("%g", a.max) + ")";
     return r;
   }
-  if (a.kind == "event" || a.kind == "no_event") {
+  if (a.kind == AssertionKind::kEvent || a.kind == AssertionKind::kNoEvent) {
     if (s.match) {
-      r.passed = a.kind == "event";
+      r.passed = a.kind == AssertionKind::kEvent;
       r.detail = "'" + s.match->text + "' at " + Fmt("%.1f s", Seconds(s.match->utime));
     } else {
-      r.passed = a.kind == "no_event";
+      r.passed = a.kind == AssertionKind::kNoEvent;
       r.detail = "no event of " + a.vehicle + " matching '" + a.match + "'" +
                  (a.before_s < 1e17 ? " before " + Fmt("%.0f s", a.before_s) : "");
     }
@@ -368,13 +418,13 @@ AssertionResult AssertionEvaluator::Result() const {
     r.detail = "no STATE of vehicle '" + a.vehicle + "' in the log";
     return r;
   }
-  if (a.kind == "final_depth") {
+  if (a.kind == AssertionKind::kFinalDepth) {
     const double d = s.last->truth.depth_m;
     r.passed = d >= a.min && d <= a.max;
     r.detail = "final depth " + Fmt("%.2f m", d);
     return r;
   }
-  if (a.kind == "range_below") {
+  if (a.kind == AssertionKind::kRangeBelow) {
     if (!s.any_other) {
       r.detail = "no STATE of vehicle '" + a.other + "' in the log";
       return r;
@@ -389,25 +439,25 @@ AssertionResult AssertionEvaluator::Result() const {
                (a.before_s < 1e17 ? " and before " + Fmt("%.0f s", a.before_s) : "");
     return r;
   }
-  if (a.kind == "no_seabed_contact") {
+  if (a.kind == AssertionKind::kNoSeabedContact) {
     const auto touched = static_cast<double>(*s.contact_last - *s.contact_first);
     r.passed = touched <= a.max;
     r.detail = Fmt("%.0f", touched) + " substeps in contact with the seabed (want <= " + Fmt("%g)", a.max);
     return r;
   }
-  if (a.kind == "depth_reaches") {
+  if (a.kind == AssertionKind::kDepthReaches) {
     r.passed = s.hi >= a.value;
     r.detail = "deepest " + Fmt("%.2f m", s.hi) + " (want >= " + Fmt("%g m)", a.value);
     return r;
   }
-  if (a.kind == "bottom_lock") {
+  if (a.kind == AssertionKind::kBottomLock) {
     const double fraction = static_cast<double>(s.locked) / static_cast<double>(s.n);
     r.passed = fraction >= a.min;
     r.detail = "bottom lock in " + std::to_string(s.locked) + " of " + std::to_string(s.n) + " STATEs (" +
                Fmt("%.1f %%", 100.0 * fraction) + ", want >= " + Fmt("%g %%)", 100.0 * a.min);
     return r;
   }
-  if (a.kind == "depth_within" || a.kind == "pitch_within" || a.kind == "sensor_within") {
+  if (OneOfKinds(a.kind, {AssertionKind::kDepthWithin, AssertionKind::kPitchWithin, AssertionKind::kSensorWithin})) {
     const bool some = s.n > s.missing;
     r.passed = s.missing == 0 && s.lo >= a.min && s.hi <= a.max;
     r.detail = (some ? "range [" + Fmt("%.2f", s.lo) + ", " + Fmt("%.2f", s.hi) + "]" : std::string("no reading")) +
@@ -416,7 +466,7 @@ AssertionResult AssertionEvaluator::Result() const {
       r.detail += "; " + std::to_string(s.missing) + " of " + std::to_string(s.n) +
                   " STATEs without a reading (NaN), the first at " + Fmt("%.1f s", Seconds(s.first_missing_utime));
     }
-    if (a.kind == "sensor_within" && a.max_gap_s > 0.0) {
+    if (a.kind == AssertionKind::kSensorWithin && a.max_gap_s > 0.0) {
       // Present the whole run: no stretch without a STATE, the run's end included.
       if (!s.run_end) {
         r.passed = false;

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "shoal/launcher/children.hpp"
+#include "shoal/launcher/lanes.hpp"
 #include "shoal/launcher/port_block.hpp"
 #include "shoal/launcher/recorder.hpp"
 #include "shoal/launcher/summary.hpp"
@@ -110,18 +111,21 @@ std::string Quote(const std::string& s) { return runtime::Json::Quoted(s); }
 
 Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
   Outcome out;
-  runtime::Bus bus(plan.ctx.bus);
+  // One lane per thread (launcher/lanes.hpp); lane 0 has the recorder and the orchestrator.
+  const int lane_count = LaneCount(opt.threads, plan.specs);
+  Lanes lanes(lane_count, plan.ctx.bus);
+  runtime::Bus& bus = lanes.bus(0);
   std::unique_ptr<Recorder> recorder;
   if (opt.log) recorder = std::make_unique<Recorder>(bus, plan.log_path);
   if (recorder && opt.tap) recorder->SetTap(opt.tap);  // shoal run --view
   orchestrator::Orchestrator orch(bus, plan.op);
-  std::vector<std::unique_ptr<EmbeddedNode>> nodes;
-  for (const auto& n : plan.specs) nodes.push_back(n.make(bus));
+  const std::vector<int> lane_of = AssignLanes(lane_count, plan.specs);
+  for (std::size_t i = 0; i < plan.specs.size(); ++i) {
+    lanes.Add(lane_of[i], plan.specs[i].make(lanes.bus(lane_of[i])));
+  }
   auto next_progress = WallClock::now() + std::chrono::seconds(1);
-  runtime::RunLoop(
-      bus,
+  lanes.Run(
       [&](WallClock::time_point now) {
-        for (auto& n : nodes) n->Poll(now);
         orch.Poll(now);
         if (SignalGuard::caught() != 0 && !orch.finished()) {
           orch.Abort("launcher", "interrupted by " + SignalName(SignalGuard::caught()));
@@ -131,10 +135,7 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
           next_progress = now + std::chrono::seconds(1);
         }
       },
-      [&] { return orch.finished(); }, std::chrono::hours(24), 0);
-  // Let the nodes see RUN_END (the queue delivers in order).
-  for (int i = 0; i < 16 && bus.HandleOnce(0) > 0; ++i) {
-  }
+      [&] { return orch.finished(); });
   out.signal = SignalGuard::caught();
   out.orchestrator_json = orchestrator::OrchestratorJson(orch);
   if (recorder) {

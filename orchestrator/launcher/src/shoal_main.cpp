@@ -54,10 +54,12 @@ const char* kUsage =
     "            3 machine problem (no multicast route, missing tool), 4 run aborted\n";
 
 const char* kRunUsage =
-    "usage: shoal run SCENARIO [--embedded|--memq] [--out DIR] [--rtf X|max] [--seed N] [--quiet] [--view]\n"
+    "usage: shoal run SCENARIO [--embedded|--memq] [--threads N] [--out DIR] [--rtf X|max] [--seed N] [--quiet] [--view]\n"
     "Runs SCENARIO (YAML). Distributed (default): one process per node over udpm\n"
     "multicast; --embedded: every node in this process over a direct in-process\n"
     "queue; --memq: the same over LCM's memq:// provider. Same results in all three.\n"
+    "  --threads N   embedded: run the nodes on N threads (default: one per core; at most\n"
+    "                one per vehicle, plus one). Same results on any number of threads.\n"
     "  --out DIR     run directory (default runs/<scenario>-<UTC stamp>)\n"
     "  --rtf X       pace at X sim seconds per wall second (default max)\n"
     "  --seed N      override the scenario's seed\n"
@@ -83,7 +85,7 @@ int RunMain(int argc, char** argv) {
     std::cout << kRunUsage << runtime::kBusFlagsHelp;
     return 0;
   }
-  const auto unknown = a.Unknown({"embedded", "memq", "out", "rtf", "seed", "quiet", "no-log", "run-id", "lcm-group",
+  const auto unknown = a.Unknown({"embedded", "memq", "threads", "out", "rtf", "seed", "quiet", "no-log", "run-id", "lcm-group",
                                  "lcm-port", "lcm-ttl", "lcm-url", "view", "view-port", "view-host"});
   if (!unknown.empty() || a.positional().size() != 1) {
     std::cerr << "shoal run: " << (unknown.empty() ? "give exactly one SCENARIO" : "unknown option " + unknown.front())
@@ -93,6 +95,11 @@ int RunMain(int argc, char** argv) {
   launcher::RunOptions o;
   try {
     o.embedded = a.Flag("embedded") || a.Flag("memq");
+    if (a.Has("threads")) {
+      o.threads = static_cast<int>(a.GetInt("threads", 0));
+      if (o.threads < 1 || o.threads > 1024) throw std::invalid_argument("--threads must be 1 .. 1024");
+      if (!o.embedded) throw std::invalid_argument("--threads is for embedded runs (--embedded or --memq)");
+    }
     o.out_dir = a.Get("out");
     const std::string rtf = a.Get("rtf", "max");
     // 0 would mean "max" inside (OrchestratorParams::rtf); a user typing 0 means something else.

@@ -117,4 +117,15 @@ Summary BuildSummary(const SummaryInput& in) {
   return s;
 }
 
+// Every participant's state digest, in the report's (name) order.
+std::vector<std::string> StateDigests(const std::string& summary_json) {
+  std::vector<std::string> out;
+  const std::string key = "\"state_digest\":";
+  for (std::size_t at = summary_json.find(key); at != std::string::npos; at = summary_json.find(key, at + 1)) {
+    const std::size_t b = at + key.size();
+    out.push_back(summary_json.substr(b, summary_json.find_first_of(",}", b) - b));
+  }
+  return out;
+}
+
 }  // namespace shoal::launcher

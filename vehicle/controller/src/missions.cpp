@@ -15,17 +15,52 @@ std::string F(double v, int decimals = 1) {
   return buf;
 }
 
+// The phases of every mission, and their names in the controller's events
+// (phase=<NAME>, docs/CONTROLLER.md): one table.
+enum class Phase {
+  kStart, kYoyo, kHoldDepth, kDrift, kWaypoint, kStation, kMidcourse, kGpsSurfacing, kTerminalHoming, kSurfaceForFix,
+  kHandshake, kDone, kSurfacing, kSurfaced, kAborted
+};
+struct PhaseRow {
+  Phase phase;
+  const char* name;
+};
+constexpr PhaseRow kPhases[] = {
+    {Phase::kStart, "START"},
+    {Phase::kYoyo, "YOYO"},
+    {Phase::kHoldDepth, "HOLD_DEPTH"},
+    {Phase::kDrift, "DRIFT"},
+    {Phase::kWaypoint, "WAYPOINT"},
+    {Phase::kStation, "STATION"},
+    {Phase::kMidcourse, "MIDCOURSE"},
+    {Phase::kGpsSurfacing, "GPS_SURFACING"},
+    {Phase::kTerminalHoming, "TERMINAL_HOMING"},
+    {Phase::kSurfaceForFix, "SURFACE_FOR_FIX"},
+    {Phase::kHandshake, "HANDSHAKE"},
+    {Phase::kDone, "DONE"},
+    {Phase::kSurfacing, "SURFACING"},
+    {Phase::kSurfaced, "SURFACED"},
+    {Phase::kAborted, "ABORTED"},
+};
+
+std::string PhaseName(Phase p) {
+  for (const auto& r : kPhases) {
+    if (r.phase == p) return r.name;
+  }
+  return "UNKNOWN";
+}
+
 // Shared by every mission: phase bookkeeping, message ids, the final
 // surfacing (SURFACING -> SURFACED, prop off and floating afterwards).
 class MissionBase : public Mission {
  public:
-  std::string phase() const override { return phase_; }
+  std::string phase() const override { return PhaseName(phase_); }
 
  protected:
-  void SetPhase(const std::string& p, double t_s, MissionStep* out, const std::string& details = "") {
+  void SetPhase(Phase p, double t_s, MissionStep* out, const std::string& details = "") {
     phase_ = p;
     phase_start_s_ = t_s;
-    out->events.push_back("phase=" + p + (details.empty() ? "" : " " + details));
+    out->events.push_back("phase=" + PhaseName(p) + (details.empty() ? "" : " " + details));
   }
   double InPhase(double t_s) const { return t_s - phase_start_s_; }
 
@@ -37,7 +72,7 @@ class MissionBase : public Mission {
     return m;
   }
 
-  void StartSurfacing(const std::string& p, double t_s, MissionStep* out, const std::string& details = "") {
+  void StartSurfacing(Phase p, double t_s, MissionStep* out, const std::string& details = "") {
     SetPhase(p, t_s, out, details);
     surface_.Start(t_s);
     surface_reported_ = false;
@@ -65,9 +100,9 @@ class MissionBase : public Mission {
   // The final phase: surface and stay there.
   void FinalSurfaceStep(const MissionContext& c, MissionStep* out) {
     const Status s = SurfaceStep(c, out);
-    if (s == Status::kDone && phase_ != "SURFACED") SetPhase("SURFACED", c.t_s, out);
+    if (s == Status::kDone && phase_ != Phase::kSurfaced) SetPhase(Phase::kSurfaced, c.t_s, out);
   }
-  std::string phase_{"START"};
+  Phase phase_{Phase::kStart};
   double phase_start_s_{0.0};
   SurfaceBehaviour surface_;
   bool surface_reported_{false}, gps_reported_{false}, surface_timeout_reported_{false};
@@ -85,16 +120,16 @@ class TimedMission : public MissionBase {
  public:
   explicit TimedMission(MissionKind k) : kind_(k) {}
   void Step(const MissionContext& c, MissionStep* out) override {
-    if (phase_ == "START") {
+    if (phase_ == Phase::kStart) {
       start_s_ = c.t_s;
       hold_heading_rad_ = std::isfinite(c.cfg.heading_rad) ? c.cfg.heading_rad : c.nav.yaw_rad;
-      SetPhase(ActivityName(), c.t_s, out, Details(c));
+      SetPhase(ActivityPhase(), c.t_s, out, Details(c));
     }
-    if (phase_ == ActivityName() && MissionOver(c, start_s_)) {
+    if (phase_ == ActivityPhase() && MissionOver(c, start_s_)) {
       out->events.push_back("event=MISSION_TIMEOUT elapsed_s=" + F(c.t_s - start_s_));
-      StartSurfacing("SURFACING", c.t_s, out);
+      StartSurfacing(Phase::kSurfacing, c.t_s, out);
     }
-    if (phase_ == ActivityName()) {
+    if (phase_ == ActivityPhase()) {
       out->sp = Activity(c);
     } else {
       FinalSurfaceStep(c, out);
@@ -102,8 +137,9 @@ class TimedMission : public MissionBase {
   }
 
  private:
-  std::string ActivityName() const {
-    return kind_ == MissionKind::kYoyo ? "YOYO" : kind_ == MissionKind::kHoldDepth ? "HOLD_DEPTH" : "DRIFT";
+  Phase ActivityPhase() const {
+    return kind_ == MissionKind::kYoyo ? Phase::kYoyo : kind_ == MissionKind::kHoldDepth ? Phase::kHoldDepth
+                                                                                         : Phase::kDrift;
   }
   std::string Details(const MissionContext& c) const {
     if (kind_ == MissionKind::kYoyo) {
@@ -133,8 +169,8 @@ class TimedMission : public MissionBase {
 class WaypointsMission : public MissionBase {
  public:
   void Step(const MissionContext& c, MissionStep* out) override {
-    if (phase_ == "START") StartLeg(0, c, out);
-    if (phase_ == "WAYPOINT") {
+    if (phase_ == Phase::kStart) StartLeg(0, c, out);
+    if (phase_ == Phase::kWaypoint) {
       const Waypoint& w = c.cfg.waypoints[leg_];
       const double depth = FollowTerrain(c, std::isfinite(w.depth_m) ? w.depth_m : c.cfg.depth_m, out);
       const Status s = GotoStep(c.dr.ToNe(w.lat_deg, w.lon_deg), depth, c.cfg.speed_mps, c.cfg.waypoint_radius_m,
@@ -147,7 +183,7 @@ class WaypointsMission : public MissionBase {
         StartLeg(leg_ + 1, c, out);
       }
     }
-    if (phase_ != "WAYPOINT") FinalSurfaceStep(c, out);
+    if (phase_ != Phase::kWaypoint) FinalSurfaceStep(c, out);
   }
 
  private:
@@ -155,11 +191,11 @@ class WaypointsMission : public MissionBase {
     leg_ = i;
     if (i >= c.cfg.waypoints.size()) {
       out->events.push_back("event=MISSION_COMPLETE");
-      StartSurfacing("SURFACING", c.t_s, out);
+      StartSurfacing(Phase::kSurfacing, c.t_s, out);
       return;
     }
     const Waypoint& w = c.cfg.waypoints[i];
-    SetPhase("WAYPOINT", c.t_s, out,
+    SetPhase(Phase::kWaypoint, c.t_s, out,
              "index=" + std::to_string(i) + " lat_deg=" + F(w.lat_deg, 6) + " lon_deg=" + F(w.lon_deg, 6));
   }
   // The leg's depth, or with altitude_m set and the DVL locked, the depth that
@@ -186,9 +222,9 @@ class WaypointsMission : public MissionBase {
 class HotbunkSvMission : public MissionBase {
  public:
   void Step(const MissionContext& c, MissionStep* out) override {
-    if (phase_ == "START") {
+    if (phase_ == Phase::kStart) {
       start_s_ = c.t_s;
-      SetPhase("STATION", c.t_s, out,
+      SetPhase(Phase::kStation, c.t_s, out,
                std::string("mode=") + (c.cfg.station_mode == StationMode::kDrift ? "drift" : "circle") +
                    " depth_m=" + F(c.cfg.depth_m));
     }
@@ -203,13 +239,13 @@ class HotbunkSvMission : public MissionBase {
       ++acks_sent_;
       out->events.push_back("event=ACK_SENT to=" + std::to_string(m.src_address) +
                             " count=" + std::to_string(acks_sent_));
-      if (phase_ == "STATION") StartSurfacing("SURFACING", c.t_s, out, "reason=relieved");
+      if (phase_ == Phase::kStation) StartSurfacing(Phase::kSurfacing, c.t_s, out, "reason=relieved");
     }
-    if (phase_ == "STATION" && MissionOver(c, start_s_)) {
+    if (phase_ == Phase::kStation && MissionOver(c, start_s_)) {
       out->events.push_back("event=MISSION_TIMEOUT elapsed_s=" + F(c.t_s - start_s_));
-      StartSurfacing("SURFACING", c.t_s, out, "reason=timeout");
+      StartSurfacing(Phase::kSurfacing, c.t_s, out, "reason=timeout");
     }
-    if (phase_ == "STATION") {
+    if (phase_ == Phase::kStation) {
       if (c.cfg.station_mode == StationMode::kDrift) {
         out->sp = DriftSetpoint(c.cfg.depth_m);
       } else {
@@ -235,14 +271,14 @@ class HotbunkRvMission : public MissionBase {
  public:
   void Step(const MissionContext& c, MissionStep* out) override {
     const ControllerConfig& cfg = c.cfg;
-    if (phase_ == "START") EnterMidcourse(c, out);
+    if (phase_ == Phase::kStart) EnterMidcourse(c, out);
     ReadDat(c, out);
     const bool acked = ReadAck(c);
 
-    if (phase_ == "MIDCOURSE" || phase_ == "GPS_SURFACING") {
+    if (phase_ == Phase::kMidcourse || phase_ == Phase::kGpsSurfacing) {
       if (c.t_s - midcourse_start_s_ >= cfg.midcourse_timeout_s) return Abort("midcourse_timeout", c, out);
     }
-    if (phase_ == "MIDCOURSE") {
+    if (phase_ == Phase::kMidcourse) {
       const Eigen::Vector2d wp = c.dr.ToNe(cfg.rendezvous.lat_deg, cfg.rendezvous.lon_deg);
       const Status s = GotoStep(wp, TransitDepth(cfg), cfg.speed_mps, cfg.waypoint_radius_m, c.nav, &out->sp);
       const double since_gps_s = c.nav.last_gps_utime < 0 ? c.t_s - midcourse_start_s_
@@ -250,18 +286,18 @@ class HotbunkRvMission : public MissionBase {
       if (s == Status::kDone) {
         EnterHoming(c, out, "waypoint_dist_m=" + F((wp - c.nav.p_ne_m).norm()));
       } else if (cfg.gps_surface_period_s > 0.0 && since_gps_s >= cfg.gps_surface_period_s) {
-        StartSurfacing("GPS_SURFACING", c.t_s, out);
+        StartSurfacing(Phase::kGpsSurfacing, c.t_s, out);
       }
     }
-    if (phase_ == "GPS_SURFACING") {
+    if (phase_ == Phase::kGpsSurfacing) {
       const Status s = SurfaceStep(c, out);
       if (s == Status::kDone) {
-        SetPhase("MIDCOURSE", c.t_s, out, "resume=1");
+        SetPhase(Phase::kMidcourse, c.t_s, out, "resume=1");
       } else if (s == Status::kTimedOut) {
         return Abort("surface_timeout", c, out);
       }
     }
-    if (phase_ == "TERMINAL_HOMING") {
+    if (phase_ == Phase::kTerminalHoming) {
       if (have_fix_ && range_m_ < cfg.r2_m) {
         EnterHandshake(c, out);
       } else if (c.t_s - last_fix_s_ >= cfg.dat_loss_timeout_s) {
@@ -269,7 +305,7 @@ class HotbunkRvMission : public MissionBase {
         out->events.push_back("event=DAT_LOST since_s=" + F(c.t_s - last_fix_s_) +
                               " retry=" + std::to_string(homing_retries_));
         if (homing_retries_ > cfg.max_homing_retries) return Abort("dat_lost", c, out);
-        StartSurfacing("SURFACE_FOR_FIX", c.t_s, out, "retry=" + std::to_string(homing_retries_));
+        StartSurfacing(Phase::kSurfaceForFix, c.t_s, out, "retry=" + std::to_string(homing_retries_));
       } else if (c.t_s - homing_start_s_ >= cfg.homing_timeout_s) {
         return Abort("homing_timeout", c, out);
       } else {
@@ -277,7 +313,7 @@ class HotbunkRvMission : public MissionBase {
         Ping(c, out);
       }
     }
-    if (phase_ == "SURFACE_FOR_FIX") {
+    if (phase_ == Phase::kSurfaceForFix) {
       const Status s = SurfaceStep(c, out);
       if (s == Status::kDone) {
         EnterMidcourse(c, out);
@@ -288,11 +324,11 @@ class HotbunkRvMission : public MissionBase {
         return Abort("surface_timeout", c, out);
       }
     }
-    if (phase_ == "HANDSHAKE") {
+    if (phase_ == Phase::kHandshake) {
       if (acked) {
         out->events.push_back("event=ACK_RECEIVED from=" + std::to_string(cfg.partner_address) +
                               " attempt=" + std::to_string(attempt_));
-        SetPhase("DONE", c.t_s, out, "range_m=" + F(range_m_));
+        SetPhase(Phase::kDone, c.t_s, out, "range_m=" + F(range_m_));
       } else if (c.t_s - relieve_sent_s_ >= cfg.ack_timeout_s) {
         if (attempt_ > cfg.handshake_retries) {
           out->events.push_back("event=HANDSHAKE_TIMEOUT attempt=" + std::to_string(attempt_) + " final=1");
@@ -302,20 +338,22 @@ class HotbunkRvMission : public MissionBase {
                               " retry=" + std::to_string(attempt_));
         SendRelieve(c, out);
       }
-      if (phase_ == "HANDSHAKE") {
+      if (phase_ == Phase::kHandshake) {
         Pursue(c, out, cfg.slow_speed_mps);
         if (cfg.ping_during_handshake) Ping(c, out);
       }
     }
-    if (phase_ == "DONE") {
+    if (phase_ == Phase::kDone) {
       if (cfg.done_duration_s > 0.0 && InPhase(c.t_s) >= cfg.done_duration_s) {
         out->events.push_back("event=MISSION_COMPLETE");
-        StartSurfacing("SURFACING", c.t_s, out);
+        StartSurfacing(Phase::kSurfacing, c.t_s, out);
       } else {
         out->sp = yoyo_.Step(cfg, c.nav, cfg.speed_mps);
       }
     }
-    if (phase_ == "SURFACING" || phase_ == "SURFACED" || phase_ == "ABORTED") FinalSurfaceStep(c, out);
+    if (phase_ == Phase::kSurfacing || phase_ == Phase::kSurfaced || phase_ == Phase::kAborted) {
+      FinalSurfaceStep(c, out);
+    }
   }
 
  private:
@@ -326,7 +364,7 @@ class HotbunkRvMission : public MissionBase {
 
   void EnterMidcourse(const MissionContext& c, MissionStep* out) {
     midcourse_start_s_ = c.t_s;
-    SetPhase("MIDCOURSE", c.t_s, out,
+    SetPhase(Phase::kMidcourse, c.t_s, out,
              "lat_deg=" + F(c.cfg.rendezvous.lat_deg, 6) + " lon_deg=" + F(c.cfg.rendezvous.lon_deg, 6));
   }
   void EnterHoming(const MissionContext& c, MissionStep* out, const std::string& details) {
@@ -337,10 +375,10 @@ class HotbunkRvMission : public MissionBase {
     slow_ = false;
     bearing_rad_ = c.nav.yaw_rad;  // until the first fix: keep going as we were
     last_ping_s_ = -std::numeric_limits<double>::infinity();
-    SetPhase("TERMINAL_HOMING", c.t_s, out, details);
+    SetPhase(Phase::kTerminalHoming, c.t_s, out, details);
   }
   void EnterHandshake(const MissionContext& c, MissionStep* out) {
-    SetPhase("HANDSHAKE", c.t_s, out, "range_m=" + F(range_m_));
+    SetPhase(Phase::kHandshake, c.t_s, out, "range_m=" + F(range_m_));
     attempt_ = 0;
     SendRelieve(c, out);
   }
@@ -353,7 +391,7 @@ class HotbunkRvMission : public MissionBase {
   }
   void Abort(const std::string& reason, const MissionContext& c, MissionStep* out) {
     out->events.push_back("event=ABORT reason=" + reason);
-    StartSurfacing("ABORTED", c.t_s, out, "reason=" + reason);
+    StartSurfacing(Phase::kAborted, c.t_s, out, "reason=" + reason);
     FinalSurfaceStep(c, out);
   }
   void Ping(const MissionContext& c, MissionStep* out) {

@@ -21,6 +21,10 @@ struct SyncBenchRow {
 SyncBenchRow BenchSync(bool embedded, int participants, long long windows, const runtime::BusConfig& bus,
                        const std::string& bin_dir);
 
+// The bench's fleet: N circling yo-yo vehicles 200 m apart with modems
+// (scenario YAML; source_dir holds vehicle/models/).
+std::string FleetScenario(int n, double duration_s, const std::string& source_dir);
+
 int BenchMain(int argc, char** argv, const std::string& bin_dir);
 
 }  // namespace shoal::launcher

@@ -62,12 +62,16 @@ struct ScanCounts {
 ScanCounts ScanRunLog(const std::string& path, const std::string& run_id, bool states, LogSink& sink,
                       const std::function<void(const shoal::acoustic_stats_t&)>& stats = {});
 
+// What an assertion checks (docs/SCENARIOS.md); its YAML name is in one
+// table (AssertionKindName).
+enum class AssertionKind { kEvent, kNoEvent, kRangeBelow, kDepthWithin, kPitchWithin, kSpeedMean, kYawRateMean, kFinalDepth, kAcousticStat, kSensorWithin, kBottomLock, kNoSeabedContact, kDepthReaches };
+const char* AssertionKindName(AssertionKind k);
+std::vector<std::string> AssertionKindNames();  // every kind, in the table's order
+
 // One assertion of a scenario's `assertions:` list.
 struct AssertionSpec {
   std::string name;
-  std::string kind;         // event | no_event | range_below | depth_within | pitch_within | speed_mean |
-                            // yaw_rate_mean | final_depth | acoustic_stat | sensor_within | bottom_lock |
-                            // no_seabed_contact | depth_reaches
+  AssertionKind kind{AssertionKind::kEvent};
   std::string vehicle;
   std::string other;        // range_below: the second vehicle
   std::string match;        // event: substring of the event text

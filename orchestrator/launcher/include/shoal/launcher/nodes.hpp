@@ -36,6 +36,10 @@ struct NodeSpec {
   std::string kind;            // "test", "vehicle", "controller", "environment", "acoustics"
   bool participant{true};      // takes part in the time protocol (controllers do not)
   std::string host;            // "" = this machine
+  // Embedded runs: nodes of one group share a thread (a vehicle and its
+  // controller answer each other within a window); "" = lane 0, beside the
+  // orchestrator (launcher/lanes.hpp).
+  std::string lane_group;
   std::vector<std::string> outputs;  // channels it produces that participants wait on (names it in a wait chain)
   std::vector<std::string> argv;  // distributed: executable (relative to bin_dir) and arguments
   std::function<std::unique_ptr<EmbeddedNode>(runtime::Bus&)> make;  // embedded

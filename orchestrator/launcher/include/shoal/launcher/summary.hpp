@@ -89,4 +89,7 @@ std::string DeterministicSummary(const std::string& summary_json);
 std::string JsonStringField(const std::string& json, const std::string& key);
 double JsonNumberField(const std::string& json, const std::string& key, double fallback);
 
+// Every participant's state digest in a summary.json, in the report's (name) order.
+std::vector<std::string> StateDigests(const std::string& summary_json);
+
 }  // namespace shoal::launcher

@@ -1,0 +1,91 @@
+// Embedded runs on several threads (launcher/lanes.hpp): the lane of each
+// node, and results bit-identical to one thread. The time protocol makes a
+// run's results independent of placement (docs/PROTOCOL.md), so the state
+// digests, the orchestrator's hash over every participant's state after
+// every window, must be equal at 1, 2 and 4 threads; any difference (a
+// message lost between lanes, a node reading another thread's half-written
+// state) shows in them.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "shoal/launcher/bench.hpp"
+#include "shoal/launcher/lanes.hpp"
+#include "shoal/launcher/run.hpp"
+#include "shoal/runtime/scenario.hpp"
+
+namespace shoal::launcher {
+namespace {
+
+NodeSpec Spec(const std::string& name, const std::string& group) {
+  NodeSpec n;
+  n.name = name;
+  n.lane_group = group;
+  return n;
+}
+
+TEST(Lanes, AGroupStaysOnOneLaneAndServersStayOnLaneZero) {
+  const std::vector<NodeSpec> specs = {Spec("environment", ""), Spec("acoustics", ""), Spec("a", "a"),
+                                       Spec("b", "b"),          Spec("c", "c"),         Spec("a-controller", "a"),
+                                       Spec("b-controller", "b"), Spec("c-controller", "c")};
+  EXPECT_EQ(LaneCount(1, specs), 1);
+  EXPECT_EQ(LaneCount(2, specs), 2);
+  EXPECT_EQ(LaneCount(64, specs), 4);  // three groups and lane 0: more threads would idle
+  EXPECT_EQ(AssignLanes(1, specs), (std::vector<int>{0, 0, 0, 0, 0, 0, 0, 0}));
+  // Two lanes, three groups: lane 0 shares the servers with one group.
+  EXPECT_EQ(AssignLanes(2, specs), (std::vector<int>{0, 0, 1, 0, 1, 1, 0, 1}));
+  // More lanes than groups: every group alone, lane 0 only the servers.
+  EXPECT_EQ(AssignLanes(4, specs), (std::vector<int>{0, 0, 1, 2, 3, 1, 2, 3}));
+}
+
+struct Outcome {
+  std::string status;
+  std::vector<std::string> digests;
+  std::vector<bool> verdicts;
+};
+
+Outcome RunOn(const runtime::Scenario& s, int threads) {
+  RunOptions o;
+  o.embedded = true;
+  o.threads = threads;
+  o.quiet = true;
+  o.out_dir = "/tmp/shoal-lanes-test-" + std::to_string(::getpid()) + "-" + s.name + "-" + std::to_string(threads);
+  const RunResult r = Run(s, o, "");
+  std::filesystem::remove_all(o.out_dir);
+  Outcome out{r.status, StateDigests(r.summary_json), {}};
+  for (const auto& a : r.assertions) out.verdicts.push_back(a.passed);
+  return out;
+}
+
+void ExpectSameOnEveryThreadCount(const runtime::Scenario& s, std::size_t participants) {
+  const Outcome one = RunOn(s, 1);
+  ASSERT_EQ(one.status, "complete");
+  ASSERT_EQ(one.digests.size(), participants);
+  for (const int threads : {2, 4}) {
+    const Outcome many = RunOn(s, threads);
+    EXPECT_EQ(many.status, "complete") << threads << " threads";
+    EXPECT_EQ(many.digests, one.digests) << s.name << " on " << threads << " threads";
+    EXPECT_EQ(many.verdicts, one.verdicts) << s.name << " on " << threads << " threads";
+  }
+}
+
+TEST(Lanes, HotbunkIsBitIdenticalOn1_2And4Threads) {
+  const auto s = runtime::LoadScenario(SHOAL_SOURCE_DIR "/scenarios/hotbunk.yaml");
+  ExpectSameOnEveryThreadCount(s, 3);  // sv, rv, acoustics
+}
+
+TEST(Lanes, FleetOf8IsBitIdenticalOn1_2And4Threads) {
+  const std::string file = "/tmp/shoal-lanes-fleet-" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(file) << FleetScenario(8, 120.0, SHOAL_SOURCE_DIR);
+  const auto s = runtime::LoadScenario(file);
+  std::filesystem::remove(file);
+  ExpectSameOnEveryThreadCount(s, 9);  // 8 vehicles, acoustics
+}
+
+}  // namespace
+}  // namespace shoal::launcher
