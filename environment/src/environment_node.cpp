@@ -25,19 +25,13 @@ std::string OceanDataPath(const runtime::Scenario& s) {
   return s.Resolve(s.world.ocean_data);
 }
 
-std::uint64_t Bits(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
-
 std::uint64_t Fingerprint(const Grid& g) {
   std::uint64_t h = world::HashName("environment");
   for (int a = 0; a < 4; ++a) {
     const Axis& ax = g.axis(static_cast<Grid::AxisId>(a));
     h = world::Mix64(h ^ ax.size());
-    h = world::Mix64(h ^ Bits(ax.front()));
-    h = world::Mix64(h ^ Bits(ax.back()));
+    h = world::Mix64(h ^ world::Bits(ax.front()));
+    h = world::Mix64(h ^ world::Bits(ax.back()));
   }
   for (const VariableInfo& v : g.variables()) h = world::Mix64(h ^ world::HashName(v.name));
   return h;

@@ -17,6 +17,7 @@
 #include <shoal/env_pointcloud_t.hpp>
 #include <shoal/env_request_t.hpp>
 
+#include "shoal/world/random.hpp"
 #include "shoal/environment/binary_format.hpp"
 #include "shoal/environment/env_client.hpp"
 #include "shoal/environment/environment_node.hpp"
@@ -34,12 +35,6 @@ using runtime::WallClock;
 using test::Memq;
 using test::Pump;
 using test::ScenarioWith;
-
-std::uint64_t Bits(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
 
 // Exit code and combined output of a shell command.
 std::pair<int, std::string> RunProcess(const std::string& cmd) {
@@ -95,7 +90,7 @@ TEST(EnvProtocol, CellMessagesRoundTripBitExact) {
     const Sample a = Interpolate(g, p, t);
     const Sample b = InterpolateCell(c2, p, t);
     ASSERT_EQ(a.flags, b.flags) << i;
-    for (int v = 0; v < g.num_variables(); ++v) ASSERT_EQ(Bits(a[v]), Bits(b[v])) << "point " << i << " var " << v;
+    for (int v = 0; v < g.num_variables(); ++v) ASSERT_EQ(world::Bits(a[v]), world::Bits(b[v])) << "point " << i << " var " << v;
     if (!(cell.flags & kOutsideGrid)) ++inside;
   }
   EXPECT_GT(inside, 1000);  // most points exercised the corner path, not only outside cells
@@ -395,7 +390,7 @@ TEST(EnvServer, HugePageCopyServesTheSameValues) {
   const Grid mapped = LoadServedData(bin);     // default: mapped in place
   const Grid huge = LoadServedData(bin, 1);    // any size: copied (huge pages where THP allows)
   EXPECT_NE(mapped.data(), huge.data());
-  for (std::size_t i = 0; i < mapped.num_values(); ++i) ASSERT_EQ(Bits(mapped.data()[i]), Bits(huge.data()[i])) << i;
+  for (std::size_t i = 0; i < mapped.num_values(); ++i) ASSERT_EQ(world::Bits(mapped.data()[i]), world::Bits(huge.data()[i])) << i;
 }
 
 TEST(EnvServerProcess, ServeHelpAndExitCodes) {
@@ -437,10 +432,10 @@ TEST(EnvClient, InterpolatesLocallyAndMatchesTheServerGridBitForBit) {
       Pump(bus, [&] { return client.Sample(p, utime, &w); }, [&] { client.Poll(WallClock::now()); });
     }
     const LocalWater direct = ToLocalWater(Interpolate(g, FromFlat(frame, p), DataTime_s(utime)), wv, 1025.0);
-    ASSERT_EQ(Bits(w.temperature_degc), Bits(direct.temperature_degc)) << k;
-    ASSERT_EQ(Bits(w.salinity_psu), Bits(direct.salinity_psu)) << k;
-    ASSERT_EQ(Bits(w.chlorophyll_ugpl), Bits(direct.chlorophyll_ugpl)) << k;
-    for (int i = 0; i < 3; ++i) ASSERT_EQ(Bits(w.current_ned_mps[i]), Bits(direct.current_ned_mps[i])) << k;
+    ASSERT_EQ(world::Bits(w.temperature_degc), world::Bits(direct.temperature_degc)) << k;
+    ASSERT_EQ(world::Bits(w.salinity_psu), world::Bits(direct.salinity_psu)) << k;
+    ASSERT_EQ(world::Bits(w.chlorophyll_ugpl), world::Bits(direct.chlorophyll_ugpl)) << k;
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(world::Bits(w.current_ned_mps[i]), world::Bits(direct.current_ned_mps[i])) << k;
     ASSERT_FALSE(std::isnan(w.temperature_degc)) << k;  // the path stays in water
   }
   EXPECT_GE(client.stats().requests, 4);

@@ -76,6 +76,7 @@ struct VehicleSim::Impl {
   Eigen::Matrix3d drop_inertia{Eigen::Matrix3d::Identity()};
 
   dWorldID world{nullptr};
+  dThreadingImplementationID threading{nullptr};
   dJointGroupID contacts{nullptr};
   dBodyID hull{nullptr};
   dBodyID battery{nullptr};
@@ -99,6 +100,7 @@ struct VehicleSim::Impl {
     if (seabed_plane) dGeomDestroy(seabed_plane);
     if (contacts) dJointGroupDestroy(contacts);
     if (world) dWorldDestroy(world);  // also destroys bodies and joints
+    if (threading) dThreadingFreeImplementation(threading);
   }
 
   Eigen::Matrix3d R() const { return FromOde(dBodyGetRotation(hull)); }
@@ -194,6 +196,11 @@ VehicleSim::VehicleSim(const VehicleParams& params, const InitialState& init) : 
                    PointInertia(dw.mass_kg, dw.position_body_m) - PointInertia(s.hull_kg, s.c_hull_body_m);
 
   s.world = dWorldCreate();
+  // A stepping context of this world's own: ODE's default is one shared by
+  // every world, which breaks when worlds step on several threads at once
+  // (an embedded run on every core, launcher/lanes.hpp).
+  s.threading = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(s.world, dThreadingImplementationGetFunctions(s.threading), s.threading);
   dWorldSetGravity(s.world, 0.0, 0.0, params.gravity_mps2);  // NED: gravity is +z
   dWorldSetAutoDisableFlag(s.world, 0);
   dWorldSetContactSurfaceLayer(s.world, 0.001);

@@ -39,12 +39,6 @@ InitialState Initial(const VehicleSpec& s) {
   return i;
 }
 
-std::uint64_t Bits(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
-
 }  // namespace
 
 VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, const VehicleSpec& spec,
@@ -479,10 +473,10 @@ std::uint64_t VehicleNode::StateHash() const {
   const TruthState t = sim_.truth();
   std::uint64_t h = world::HashName(spec_.name);
   for (int i = 0; i < 3; ++i) {
-    h = world::Mix64(h ^ Bits(t.p_ned_m[i]));
-    h = world::Mix64(h ^ Bits(t.rpy_rad[i]));
-    h = world::Mix64(h ^ Bits(t.v_body_mps[i]));
-    h = world::Mix64(h ^ Bits(t.w_body_radps[i]));
+    h = world::Mix64(h ^ world::Bits(t.p_ned_m[i]));
+    h = world::Mix64(h ^ world::Bits(t.rpy_rad[i]));
+    h = world::Mix64(h ^ world::Bits(t.v_body_mps[i]));
+    h = world::Mix64(h ^ world::Bits(t.w_body_radps[i]));
   }
   return h;
 }

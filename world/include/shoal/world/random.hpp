@@ -5,6 +5,7 @@
 // SplitMix64's finaliser applied to a running hash of the key (a bijective,
 // well-tested 64-bit mix); Gaussians come from Box-Muller on two such draws.
 #include <cstdint>
+#include <cstring>
 #include <string_view>
 
 #include "shoal/world/fnv1a.h"
@@ -13,6 +14,13 @@ namespace shoal::world {
 
 // FNV-1a-64 of a name (fnv1a.h), so streams and nodes can be keyed by readable names.
 constexpr std::uint64_t HashName(std::string_view s) { return shoal_fnv1a64(s.data(), s.size()); }
+
+// The bits of a double (for hashing a state exactly: -0.0 and 0.0 differ).
+inline std::uint64_t Bits(double x) {
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
 
 constexpr std::uint64_t Mix64(std::uint64_t z) {
   z += 0x9e3779b97f4a7c15ULL;
