@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <thread>
 
 namespace shoal::launcher {
 using runtime::WallClock;
@@ -15,6 +16,11 @@ namespace {
 constexpr auto kSpin = std::chrono::microseconds(50);
 // Longest sleep, so that a stop or a signal is seen without traffic.
 constexpr auto kMaxSleep = std::chrono::milliseconds(20);
+// Lane 0's servers (orchestrator, recorder, acoustic channel) cost about as
+// much per window as two vehicles with their controllers (perf of the
+// hotbunk and a fleet of 8 on one thread: 20-40 % of a window, a vehicle
+// 10-30 %), so lane 0 gets that many fewer vehicles.
+constexpr double kServerLoad = 2.0;
 // Dispatch passes after the run ended (the run end, the answers to it).
 constexpr int kSettlePasses = 16;
 
@@ -49,15 +55,22 @@ int LaneCount(int requested, const std::vector<NodeSpec>& specs) {
 
 std::vector<int> AssignLanes(int lanes, const std::vector<NodeSpec>& specs) {
   const auto index = GroupIndex(specs);
-  const int groups = static_cast<int>(index.size());
+  // Each group to the least loaded lane (ties: the higher lane), lane 0
+  // starting with its servers' load.
+  std::vector<int> lane_of_group(index.size(), 0);
+  std::vector<double> load(static_cast<std::size_t>(std::max(lanes, 1)), 0.0);
+  load[0] = kServerLoad;
+  for (std::size_t g = 0; g < lane_of_group.size(); ++g) {
+    std::size_t best = load.size() - 1;
+    for (std::size_t l = load.size(); l-- > 0;) {
+      if (load[l] < load[best]) best = l;
+    }
+    lane_of_group[g] = static_cast<int>(best);
+    load[best] += 1.0;
+  }
   std::vector<int> out;
   for (const auto& s : specs) {
-    if (s.lane_group.empty() || lanes <= 1) {
-      out.push_back(0);
-      continue;
-    }
-    const int g = index.at(s.lane_group);
-    out.push_back(lanes > groups ? 1 + g % (lanes - 1) : (g + 1) % lanes);
+    out.push_back(s.lane_group.empty() ? 0 : lane_of_group[static_cast<std::size_t>(index.at(s.lane_group))]);
   }
   return out;
 }
@@ -140,6 +153,9 @@ void Lanes::Wait(Lane& lane) {
   while (count() > 1 && WallClock::now() < spin_end) {
     if (lane.has_mail.load(std::memory_order_acquire) || stop_.load(std::memory_order_relaxed)) return;
     for (int i = 0; i < 16; ++i) Relax();
+    // On a busy machine the lane it waits for may need this core: a yield
+    // gives it (and returns at once when nothing else is runnable).
+    std::this_thread::yield();
   }
   const auto deadline = std::min(lane.bus.TakeWake(), WallClock::now() + kMaxSleep);
   std::unique_lock<std::mutex> lk(lane.mu);

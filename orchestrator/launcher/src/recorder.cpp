@@ -1,15 +1,23 @@
 #include "shoal/launcher/recorder.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 
 #include <shoal/grant_t.hpp>
 
 namespace shoal::launcher {
+namespace {
+constexpr std::size_t kLogBufferBytes = 1 << 20;
+}  // namespace
 
 Recorder::Recorder(runtime::Bus& bus, const std::string& path)
     : log_(std::make_unique<lcm::LogFile>(path, "w")) {
   if (!log_->good()) throw std::runtime_error("cannot write the run log " + path);
+  // Whole blocks to the kernel: stdio's default 4 KiB buffer costs a write()
+  // every ~20 messages, ~10 % of an embedded fleet's window (perf). Flush()
+  // and the close still end the file at an event boundary.
+  std::setvbuf(log_->getFilePtr(), nullptr, _IOFBF, kLogBufferBytes);
   auto write = [this](const lcm::ReceiveBuffer& rb, const std::string& channel) {
     lcm::LogEvent ev{};
     ev.eventnum = events_;
