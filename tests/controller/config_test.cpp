@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "shoal/controller/config.hpp"
+#include "../common/error_of.hpp"
 
 namespace shoal::controller {
 namespace {
@@ -13,12 +14,7 @@ using runtime::ConfigNode;
 ConfigNode Node(const std::string& yaml) { return ConfigNode(YAML::Load(yaml), "s.yaml", "vehicles[0].controller"); }
 
 std::string ErrorOf(const std::string& yaml) {
-  try {
-    LoadControllerConfig(Node(yaml));
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return testing::ErrorOf<ConfigError>([&] { LoadControllerConfig(Node(yaml)); });
 }
 
 TEST(ControllerConfig, LoadsTheRvMission) {

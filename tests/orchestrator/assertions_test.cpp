@@ -19,6 +19,7 @@
 #include <shoal/vehicle_command_t.hpp>
 
 #include "../common/process.hpp"
+#include "../common/error_of.hpp"
 #include "shoal/launcher/mission_log.hpp"
 #include "shoal/runtime/scenario.hpp"
 
@@ -32,12 +33,7 @@ std::vector<AssertionSpec> Parse(const std::string& yaml) {
 }
 
 std::string ParseError(const std::string& yaml) {
-  try {
-    Parse(yaml);
-  } catch (const runtime::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return testing::ErrorOf<runtime::ConfigError>([&] { Parse(yaml); });
 }
 
 shoal::vehicle_state_t State(std::int64_t utime, double north_m, double depth_m) {

@@ -4,6 +4,7 @@
 
 #include "shoal/vehicle/model_loader.hpp"
 #include "test_util.hpp"
+#include "../common/error_of.hpp"
 
 namespace shoal::vehicle {
 namespace {
@@ -21,12 +22,7 @@ std::string Edited(const std::string& from, const std::string& to) {
 }
 
 std::string ErrorOf(const std::string& text) {
-  try {
-    ParseVehicleModel(text, "bad.yaml");
-  } catch (const ModelError& e) {
-    return e.what();
-  }
-  return "<no error>";
+  return testing::ErrorOf<ModelError>([&] { ParseVehicleModel(text, "bad.yaml"); });
 }
 
 int LineOf(const std::string& text, const std::string& needle) {

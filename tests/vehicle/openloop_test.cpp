@@ -7,6 +7,7 @@
 
 #include "shoal/vehicle/openloop.hpp"
 #include "test_util.hpp"
+#include "../common/error_of.hpp"
 
 namespace shoal::vehicle {
 namespace {
@@ -16,12 +17,7 @@ using vtest::Tethys;
 
 std::string ErrorOf(const std::string& csv) {
   std::istringstream in(csv);
-  try {
-    ParseCommandsCsv(in, "cmds.csv", Tethys());
-  } catch (const CsvError& e) {
-    return e.what();
-  }
-  return "<no error>";
+  return testing::ErrorOf<CsvError>([&] { ParseCommandsCsv(in, "cmds.csv", Tethys()); });
 }
 
 TEST(OpenLoopCsv, SubsetOfColumnsHeldAndNeutralElsewhere) {

@@ -105,10 +105,13 @@ struct VehicleSim::Impl {
 
   Eigen::Matrix3d R() const { return FromOde(dBodyGetRotation(hull)); }
 
+  // Hull CoM -> reference point (NED).
+  Eigen::Vector3d Arm() const { return -(R() * c_hull_body_m); }
+  Eigen::Vector3d RefPosition() const { return V3(dBodyGetPosition(hull)) + Arm(); }
+
   // Reference-point position and velocity (NED), angular velocity (NED axes).
   void RefKinematics(Eigen::Vector3d* pos, Eigen::Vector3d* v, Eigen::Vector3d* w) const {
-    const Eigen::Matrix3d r = R();
-    const Eigen::Vector3d arm = -(r * c_hull_body_m);  // hull CoM -> reference point
+    const Eigen::Vector3d arm = Arm();
     *w = V3(dBodyGetAngularVel(hull));
     *pos = V3(dBodyGetPosition(hull)) + arm;
     *v = V3(dBodyGetLinearVel(hull)) + w->cross(arm);
@@ -355,6 +358,8 @@ TruthState VehicleSim::truth() const {
   t.seabed_contact_substeps = s.contact_substeps;
   return t;
 }
+
+Eigen::Vector3d VehicleSim::position_ned_m() const { return impl_->RefPosition(); }
 
 const ActuatorState& VehicleSim::actuators() const { return impl_->act; }
 const BatteryState& VehicleSim::battery() const { return impl_->batt; }

@@ -108,7 +108,7 @@ bool VehicleNode::EnsureSeabed() {
     return false;
   }
   if (!tiled_seabed_) return true;
-  const auto p = sim_.truth().p_ned_m;
+  const Eigen::Vector3d p = sim_.position_ned_m();
   if (tile_fetcher_ && !tiled_seabed_->Covers(p.x(), p.y(), kSeabedRadius_m)) {
     for (const world::TileRef& r : tiled_seabed_->Want(p.x(), p.y(), kSeabedRadius_m)) {
       tile_fetcher_->Need({r.level->level, r.key.i, r.key.j});
@@ -219,7 +219,7 @@ bool VehicleNode::StageTiles0() {
 }
 
 bool VehicleNode::StageWater0() {
-  if (!water_->Sample(sim_.truth().p_ned_m, window_.t0_utime, &water_now_)) {
+  if (!water_->Sample(sim_.position_ned_m(), window_.t0_utime, &water_now_)) {
     participant_.SetWaitingOn(spec_.name + ".ENV");
     return false;
   }
@@ -418,7 +418,7 @@ bool VehicleNode::StageIntegrate() {
     ApplyFaults(substep_t_);
     if (muted_) return false;
     WaterSample w;
-    if (!water_->Sample(sim_.truth().p_ned_m, substep_t_, &w)) {
+    if (!water_->Sample(sim_.position_ned_m(), substep_t_, &w)) {
       participant_.SetWaitingOn(spec_.name + ".ENV");
       return false;
     }

@@ -96,6 +96,9 @@ class VehicleSim {
   // at the start of the step.
   void Step(const ActuatorCommand& cmd, const WaterSample& water, double dt_s);
 
+  // The reference point's position (NED), bit-equal to truth().p_ned_m at a
+  // fraction of its cost (the node asks for it twice per substep).
+  Eigen::Vector3d position_ned_m() const;
   TruthState truth() const;
   const ActuatorState& actuators() const;
   const BatteryState& battery() const;
