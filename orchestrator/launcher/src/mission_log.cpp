@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <memory>
 #include <stdexcept>
 #include <tuple>
 
@@ -14,6 +15,7 @@
 #include <shoal/vehicle_command_t.hpp>
 
 #include "shoal/runtime/json.hpp"
+#include "shoal/viewer/log_reader.hpp"
 #include "shoal/viewer/run_data.hpp"
 
 namespace shoal::launcher {
@@ -89,8 +91,8 @@ bool EventBefore(const MissionEvent& a, const MissionEvent& b) {
 namespace {
 // Decodes `ev` into `m` if it is a fresh message of this run, counting why not.
 template <class Msg>
-bool Accept(const lcm::LogEvent& ev, const std::string& run_id, Deduplicator* dedup, ScanCounts* n, Msg* m) {
-  if (m->decode(ev.data, 0, ev.datalen) < 0) {
+bool Accept(const viewer::LogEvent& ev, const std::string& run_id, Deduplicator* dedup, ScanCounts* n, Msg* m) {
+  if (m->decode(ev.data, 0, static_cast<int>(ev.size)) < 0) {
     ++n->undecodable;
     return false;
   }
@@ -98,7 +100,7 @@ bool Accept(const lcm::LogEvent& ev, const std::string& run_id, Deduplicator* de
     ++n->other_runs;
     return false;
   }
-  if (!dedup->Fresh(ev.channel, m->utime)) {
+  if (!dedup->Fresh(std::string(ev.channel), m->utime)) {
     ++n->duplicates;
     return false;
   }
@@ -109,11 +111,19 @@ bool Accept(const lcm::LogEvent& ev, const std::string& run_id, Deduplicator* de
 ScanCounts ScanRunLog(const std::string& path, const std::string& run_id, bool states, LogSink& sink,
                       const std::function<void(const shoal::acoustic_stats_t&)>& stats) {
   ScanCounts n;
-  lcm::LogFile f(path, "r");
-  if (!f.good()) return n;
+  // Shoal's reader, not lcm::LogFile: LCM's reader seeks (a system call) at
+  // every event, ~25 % of an embedded fleet run's process time (perf).
+  std::unique_ptr<viewer::LogReader> f;
+  try {
+    f = std::make_unique<viewer::LogReader>(path);
+  } catch (const std::runtime_error&) {
+    return n;  // a missing or unreadable log feeds nothing
+  }
   Deduplicator dedup;
-  while (const lcm::LogEvent* ev = f.readNextEvent()) {
-    const std::string& ch = ev->channel;
+  viewer::LogEvent event;
+  const viewer::LogEvent* ev = &event;
+  while (f->Next(&event)) {
+    const std::string ch(event.channel);
     if (states && EndsWith(ch, ".STATE")) {
       shoal::vehicle_state_t s;
       if (!Accept(*ev, run_id, &dedup, &n, &s)) continue;
@@ -138,7 +148,7 @@ ScanCounts ScanRunLog(const std::string& path, const std::string& run_id, bool s
       sink.OnClamps(c);
     } else if (!states && ch == "SHOAL_RUN_END") {
       shoal::run_end_t e;
-      if (e.decode(ev->data, 0, ev->datalen) < 0 || e.run_id != run_id) continue;  // repeated copies agree
+      if (e.decode(ev->data, 0, static_cast<int>(ev->size)) < 0 || e.run_id != run_id) continue;  // repeated copies agree
       sink.OnRunEnd(e.utime);
     }
   }
