@@ -38,16 +38,16 @@ TEST(Lanes, AGroupStaysOnOneLaneAndServersStayOnLaneZero) {
   EXPECT_EQ(LaneCount(2, specs), 2);
   EXPECT_EQ(LaneCount(64, specs), 4);  // three groups and lane 0: more threads would idle
   EXPECT_EQ(AssignLanes(1, specs), (std::vector<int>{0, 0, 0, 0, 0, 0, 0, 0}));
-  // Two lanes, three groups: the servers count as two groups, so every
-  // group goes to lane 1 (loads 2 and 3; a group more on lane 0 gives 3 and 2).
-  EXPECT_EQ(AssignLanes(2, specs), (std::vector<int>{0, 0, 1, 1, 1, 1, 1, 1}));
+  // Two lanes, three groups: the servers count as half a group, so the odd
+  // group goes to lane 1 (loads 1.5 and 2).
+  EXPECT_EQ(AssignLanes(2, specs), (std::vector<int>{0, 0, 1, 0, 1, 1, 0, 1}));
   // More lanes than groups: every group alone, lane 0 only the servers.
   EXPECT_EQ(AssignLanes(4, specs), (std::vector<int>{0, 0, 3, 2, 1, 3, 2, 1}));
-  // Eight groups on two lanes: 3 beside the servers, 5 alone.
+  // Eight groups on two lanes: 4 each.
   std::vector<NodeSpec> fleet = {Spec("acoustics", "")};
   for (int i = 0; i < 8; ++i) fleet.push_back(Spec("v" + std::to_string(i), "v" + std::to_string(i)));
   const auto lanes = AssignLanes(2, fleet);
-  EXPECT_EQ(std::count(lanes.begin(), lanes.end(), 0), 1 + 3);
+  EXPECT_EQ(std::count(lanes.begin(), lanes.end(), 0), 1 + 4);
 }
 
 struct Outcome {

@@ -16,11 +16,11 @@ namespace {
 constexpr auto kSpin = std::chrono::microseconds(50);
 // Longest sleep, so that a stop or a signal is seen without traffic.
 constexpr auto kMaxSleep = std::chrono::milliseconds(20);
-// Lane 0's servers (orchestrator, recorder, acoustic channel) cost about as
-// much per window as two vehicles with their controllers (perf of the
-// hotbunk and a fleet of 8 on one thread: 20-40 % of a window, a vehicle
-// 10-30 %), so lane 0 gets that many fewer vehicles.
-constexpr double kServerLoad = 2.0;
+// Lane 0's servers (orchestrator, acoustic channel) work between the
+// vehicles' windows, on the critical path (the DONEs, the NAVs, then the
+// GRANT, the ACOMMS), so they hardly overlap the vehicles' physics: only the
+// recorder does. They count as half a vehicle: an odd vehicle goes elsewhere.
+constexpr double kServerLoad = 0.5;
 // Dispatch passes after the run ended (the run end, the answers to it).
 constexpr int kSettlePasses = 16;
 

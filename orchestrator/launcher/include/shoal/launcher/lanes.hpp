@@ -39,7 +39,7 @@ int LaneCount(int requested, const std::vector<NodeSpec>& specs);
 // The lane of each spec, in order: lane 0 holds the nodes of no group (the
 // servers: environment, acoustics) beside the orchestrator and the
 // recorder; each group (a vehicle and its controller) goes whole to the
-// least loaded lane, lane 0 counting its servers as two groups.
+// least loaded lane, lane 0 counting its servers as half a group.
 std::vector<int> AssignLanes(int lanes, const std::vector<NodeSpec>& specs);
 
 class Lanes {
