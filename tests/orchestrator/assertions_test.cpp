@@ -19,6 +19,7 @@
 #include <shoal/vehicle_command_t.hpp>
 
 #include "../common/process.hpp"
+#include "../common/error_of.hpp"
 #include "shoal/launcher/mission_log.hpp"
 #include "shoal/runtime/scenario.hpp"
 
@@ -32,12 +33,7 @@ std::vector<AssertionSpec> Parse(const std::string& yaml) {
 }
 
 std::string ParseError(const std::string& yaml) {
-  try {
-    Parse(yaml);
-  } catch (const runtime::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return testing::ErrorOf<runtime::ConfigError>([&] { Parse(yaml); });
 }
 
 shoal::vehicle_state_t State(std::int64_t utime, double north_m, double depth_m) {
@@ -258,7 +254,7 @@ TEST(Assertions, TerrainFollowingKinds) {
   ASSERT_EQ(specs.size(), want.size());
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const AssertionResult r = Evaluate(specs[i], log);
-    EXPECT_EQ(r.passed, want[i]) << i << ": " << specs[i].kind << ": " << r.detail;
+    EXPECT_EQ(r.passed, want[i]) << i << ": " << AssertionKindName(specs[i].kind) << ": " << r.detail;
   }
   EXPECT_EQ(Evaluate(specs[0], log).detail, "bottom lock in 10 of 11 STATEs (90.9 %, want >= 100 %)");
   EXPECT_EQ(Evaluate(specs[5], log).detail, "15 substeps in contact with the seabed (want <= 0)");

@@ -26,6 +26,13 @@ void InitOdeOnce() {
   dAllocateODEDataForThread(dAllocateMaskAll);
 }
 
+// ODE's per-thread data, once on every thread that steps a vehicle (an
+// embedded run steps vehicles on several threads: launcher/lanes.hpp).
+void InitOdeThread() {
+  thread_local const bool ready = (InitOdeOnce(), true);
+  (void)ready;
+}
+
 Eigen::Matrix3d FromOde(const dReal* r) {
   Eigen::Matrix3d m;
   for (int i = 0; i < 3; ++i)
@@ -69,6 +76,7 @@ struct VehicleSim::Impl {
   Eigen::Matrix3d drop_inertia{Eigen::Matrix3d::Identity()};
 
   dWorldID world{nullptr};
+  dThreadingImplementationID threading{nullptr};
   dJointGroupID contacts{nullptr};
   dBodyID hull{nullptr};
   dBodyID battery{nullptr};
@@ -92,14 +100,18 @@ struct VehicleSim::Impl {
     if (seabed_plane) dGeomDestroy(seabed_plane);
     if (contacts) dJointGroupDestroy(contacts);
     if (world) dWorldDestroy(world);  // also destroys bodies and joints
+    if (threading) dThreadingFreeImplementation(threading);
   }
 
   Eigen::Matrix3d R() const { return FromOde(dBodyGetRotation(hull)); }
 
+  // Hull CoM -> reference point (NED).
+  Eigen::Vector3d Arm() const { return -(R() * c_hull_body_m); }
+  Eigen::Vector3d RefPosition() const { return V3(dBodyGetPosition(hull)) + Arm(); }
+
   // Reference-point position and velocity (NED), angular velocity (NED axes).
   void RefKinematics(Eigen::Vector3d* pos, Eigen::Vector3d* v, Eigen::Vector3d* w) const {
-    const Eigen::Matrix3d r = R();
-    const Eigen::Vector3d arm = -(r * c_hull_body_m);  // hull CoM -> reference point
+    const Eigen::Vector3d arm = Arm();
     *w = V3(dBodyGetAngularVel(hull));
     *pos = V3(dBodyGetPosition(hull)) + arm;
     *v = V3(dBodyGetLinearVel(hull)) + w->cross(arm);
@@ -187,6 +199,11 @@ VehicleSim::VehicleSim(const VehicleParams& params, const InitialState& init) : 
                    PointInertia(dw.mass_kg, dw.position_body_m) - PointInertia(s.hull_kg, s.c_hull_body_m);
 
   s.world = dWorldCreate();
+  // A stepping context of this world's own: ODE's default is one shared by
+  // every world, which breaks when worlds step on several threads at once
+  // (an embedded run on every core, launcher/lanes.hpp).
+  s.threading = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(s.world, dThreadingImplementationGetFunctions(s.threading), s.threading);
   dWorldSetGravity(s.world, 0.0, 0.0, params.gravity_mps2);  // NED: gravity is +z
   dWorldSetAutoDisableFlag(s.world, 0);
   dWorldSetContactSurfaceLayer(s.world, 0.001);
@@ -252,6 +269,7 @@ VehicleSim& VehicleSim::operator=(VehicleSim&&) noexcept = default;
 
 void VehicleSim::Step(const ActuatorCommand& cmd, const WaterSample& water, double dt_s) {
   if (!(dt_s > 0.0)) throw std::invalid_argument("VehicleSim::Step: dt_s must be > 0");
+  InitOdeThread();
   Impl& s = *impl_;
   const VehicleParams& p = s.p;
   s.act = StepActuators(p, cmd, s.act, dt_s);
@@ -340,6 +358,8 @@ TruthState VehicleSim::truth() const {
   t.seabed_contact_substeps = s.contact_substeps;
   return t;
 }
+
+Eigen::Vector3d VehicleSim::position_ned_m() const { return impl_->RefPosition(); }
 
 const ActuatorState& VehicleSim::actuators() const { return impl_->act; }
 const BatteryState& VehicleSim::battery() const { return impl_->batt; }

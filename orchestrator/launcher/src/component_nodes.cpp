@@ -106,6 +106,7 @@ std::vector<NodeSpec> VehicleNodeSpecs(const runtime::Scenario& s, const RunCont
     n.name = v.name;
     n.kind = "vehicle";
     n.host = v.host;
+    n.lane_group = v.name;
     n.argv = Common("shoal-vehicle", ctx);
     n.argv.push_back("--name");
     n.argv.push_back(v.name);
@@ -148,6 +149,7 @@ std::vector<NodeSpec> ControllerNodeSpecs(const runtime::Scenario& s, const RunC
     n.vehicle = v.name;
     n.participant = false;  // an external LCM client: STATE in, COMMAND out
     n.host = v.host;
+    n.lane_group = v.name;
     n.outputs = {v.name + ".COMMAND"};
     if (!v.has_controller) {
       // Not built in: started from its `command:` or by hand (external_controllers.hpp).

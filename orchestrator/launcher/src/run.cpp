@@ -17,6 +17,7 @@
 #include "shoal/acoustics/acoustics_node.hpp"
 #include "shoal/launcher/children.hpp"
 #include "shoal/launcher/external_controllers.hpp"
+#include "shoal/launcher/lanes.hpp"
 #include "shoal/launcher/placement.hpp"
 #include "shoal/launcher/preflight.hpp"
 #include "shoal/launcher/port_block.hpp"
@@ -157,7 +158,10 @@ std::string Quote(const std::string& s) { return runtime::Json::Quoted(s); }
 
 // ---- embedded: every node in this process ----------------------------------
 
-Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
+// With external controllers: one thread and one bus, bridged to udpm
+// (external_controllers.hpp); the bridge and the controllers' wait are
+// polled between the queue's messages.
+Outcome DriveEmbeddedBridged(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
   Outcome out;
   runtime::Bus bus(plan.ctx.bus);
   std::unique_ptr<Recorder> recorder;
@@ -223,6 +227,45 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
                            WIFSIGNALED(c.status()) ? WTERMSIG(c.status()) : 0, ""});
     }
   }
+  out.signal = SignalGuard::caught();
+  out.orchestrator_json = orchestrator::OrchestratorJson(orch);
+  if (recorder) {
+    recorder->Flush();
+    out.recorder_events = recorder->events();
+  }
+  return out;
+}
+
+Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
+  for (const auto& n : plan.specs) {
+    if (n.kind == "external-controller") return DriveEmbeddedBridged(scenario, opt, plan);
+  }
+  Outcome out;
+  // One lane per thread (launcher/lanes.hpp); lane 0 has the recorder and the orchestrator.
+  const int lane_count = LaneCount(opt.threads, plan.specs);
+  Lanes lanes(lane_count, plan.ctx.bus);
+  runtime::Bus& bus = lanes.bus(0);
+  std::unique_ptr<Recorder> recorder;
+  if (opt.log) recorder = std::make_unique<Recorder>(bus, plan.log_path);
+  if (recorder && opt.tap) recorder->SetTap(opt.tap);  // shoal run --view
+  orchestrator::Orchestrator orch(bus, plan.op);
+  const std::vector<int> lane_of = AssignLanes(lane_count, plan.specs);
+  for (std::size_t i = 0; i < plan.specs.size(); ++i) {
+    lanes.Add(lane_of[i], plan.specs[i].make(lanes.bus(lane_of[i])));
+  }
+  auto next_progress = WallClock::now() + std::chrono::seconds(1);
+  lanes.Run(
+      [&](WallClock::time_point now) {
+        orch.Poll(now);
+        if (SignalGuard::caught() != 0 && !orch.finished()) {
+          orch.Abort("launcher", "interrupted by " + SignalName(SignalGuard::caught()));
+        }
+        if (now > next_progress) {
+          Progress(opt.quiet, orch.sim_utime(), scenario.duration_utime, orch.wall_s());
+          next_progress = now + std::chrono::seconds(1);
+        }
+      },
+      [&] { return orch.finished(); });
   out.signal = SignalGuard::caught();
   out.orchestrator_json = orchestrator::OrchestratorJson(orch);
   if (recorder) {

@@ -39,12 +39,6 @@ InitialState Initial(const VehicleSpec& s) {
   return i;
 }
 
-std::uint64_t Bits(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
-
 }  // namespace
 
 VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, const VehicleSpec& spec,
@@ -114,7 +108,7 @@ bool VehicleNode::EnsureSeabed() {
     return false;
   }
   if (!tiled_seabed_) return true;
-  const auto p = sim_.truth().p_ned_m;
+  const Eigen::Vector3d p = sim_.position_ned_m();
   if (tile_fetcher_ && !tiled_seabed_->Covers(p.x(), p.y(), kSeabedRadius_m)) {
     for (const world::TileRef& r : tiled_seabed_->Want(p.x(), p.y(), kSeabedRadius_m)) {
       tile_fetcher_->Need({r.level->level, r.key.i, r.key.j});
@@ -225,7 +219,7 @@ bool VehicleNode::StageTiles0() {
 }
 
 bool VehicleNode::StageWater0() {
-  if (!water_->Sample(sim_.truth().p_ned_m, window_.t0_utime, &water_now_)) {
+  if (!water_->Sample(sim_.position_ned_m(), window_.t0_utime, &water_now_)) {
     participant_.SetWaitingOn(spec_.name + ".ENV");
     return false;
   }
@@ -424,7 +418,7 @@ bool VehicleNode::StageIntegrate() {
     ApplyFaults(substep_t_);
     if (muted_) return false;
     WaterSample w;
-    if (!water_->Sample(sim_.truth().p_ned_m, substep_t_, &w)) {
+    if (!water_->Sample(sim_.position_ned_m(), substep_t_, &w)) {
       participant_.SetWaitingOn(spec_.name + ".ENV");
       return false;
     }
@@ -479,10 +473,10 @@ std::uint64_t VehicleNode::StateHash() const {
   const TruthState t = sim_.truth();
   std::uint64_t h = world::HashName(spec_.name);
   for (int i = 0; i < 3; ++i) {
-    h = world::Mix64(h ^ Bits(t.p_ned_m[i]));
-    h = world::Mix64(h ^ Bits(t.rpy_rad[i]));
-    h = world::Mix64(h ^ Bits(t.v_body_mps[i]));
-    h = world::Mix64(h ^ Bits(t.w_body_radps[i]));
+    h = world::Mix64(h ^ world::Bits(t.p_ned_m[i]));
+    h = world::Mix64(h ^ world::Bits(t.rpy_rad[i]));
+    h = world::Mix64(h ^ world::Bits(t.v_body_mps[i]));
+    h = world::Mix64(h ^ world::Bits(t.w_body_radps[i]));
   }
   return h;
 }
