@@ -1,3 +1,4 @@
+#include <cstdlib>
 #include "shoal/runtime/test_node.hpp"
 
 #include "shoal/world/random.hpp"
@@ -21,6 +22,7 @@ TestNode::TestNode(Bus& bus, std::string name, std::string run_id, std::vector<s
 }
 
 void TestNode::StartWindow(const Window& w) {
+  if (exit_after_ >= 0 && participant_.stats().windows > exit_after_) std::_Exit(9);
   shoal::test_value_t v{};
   v.utime = w.t0_utime;
   v.run_id = participant_.run_id();

@@ -28,13 +28,12 @@ int main(int argc, char** argv) {
         runtime::TestNode node(bus, a.Get("name"), a.Get("run-id"), runtime::SplitList(a.Get("peers")),
                                static_cast<std::uint64_t>(a.GetInt("seed", 1)), a.GetInt("work-us", 0), timing,
                                !a.Flag("sync-only"));
-        const long long stop_after = a.GetInt("stop-after-window", -1);
+        node.ExitAfterWindows(a.GetInt("stop-after-window", -1));
         const runtime::RunWatch watch(bus, a);
         const bool ok = runtime::RunLoop(
             bus,
             [&](auto now) {
               node.Poll(now);
-              if (stop_after >= 0 && node.participant().stats().windows > stop_after) std::_Exit(9);
             },
             [&] { return node.participant().ended() || watch.lost(); }, std::chrono::seconds(30));
         if (watch.lost()) {

@@ -349,7 +349,7 @@ void AssertionEvaluator::OnEvent(const MissionEvent& e) {
 }
 
 std::optional<std::pair<double, std::int64_t>> AssertionEvaluator::Closest() const {
-  if (impl_->a.kind != "range_below" || impl_->best >= 1e18) return std::nullopt;
+  if (impl_->a.kind != AssertionKind::kRangeBelow || impl_->best >= 1e18) return std::nullopt;
   return std::make_pair(impl_->best, impl_->best_utime);
 }
 
@@ -628,7 +628,7 @@ std::vector<SummarySection> MissionSections(const SummaryInput& in) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     for (std::size_t j = i + 1; j < names.size(); ++j) {
       AssertionSpec a;
-      a.kind = "range_below";
+      a.kind = AssertionKind::kRangeBelow;
       a.name = names[i] + "-" + names[j];
       a.vehicle = names[i];
       a.other = names[j];

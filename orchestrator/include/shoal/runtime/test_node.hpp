@@ -21,6 +21,10 @@ class TestNode {
            bool publish_value = true);
 
   void Poll(WallClock::time_point now);
+  // Failure injection: the process exits (status 9) at the start of the
+  // first window after `windows` finished ones, inside the grant's handler
+  // (a loop turn may handle many windows, so not from Poll).
+  void ExitAfterWindows(std::int64_t windows) { exit_after_ = windows; }
   Participant& participant() { return participant_; }
   std::uint64_t value() const { return value_; }
 
@@ -35,6 +39,7 @@ class TestNode {
   std::vector<std::unique_ptr<Inbox<shoal::test_value_t>>> peers_;
   bool waiting_{false};
   bool publish_value_{true};  // false: a pure-synchronization participant (benchmarks)
+  std::int64_t exit_after_{-1};
 };
 
 }  // namespace shoal::runtime
