@@ -10,7 +10,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -79,6 +83,75 @@ void ExpectSameOnEveryThreadCount(const runtime::Scenario& s, std::size_t partic
     EXPECT_EQ(many.digests, one.digests) << s.name << " on " << threads << " threads";
     EXPECT_EQ(many.verdicts, one.verdicts) << s.name << " on " << threads << " threads";
   }
+}
+
+// A node that publishes `count` numbered messages on its channel, some from
+// its Poll and some from a handler (as nodes do), and counts what it hears
+// on every other node's channel.
+class Chatter final : public EmbeddedNode {
+ public:
+  Chatter(runtime::Bus& bus, std::string name, int count) : bus_(bus), name_(std::move(name)), count_(count) {
+    bus_.SubscribeRaw("CHAT_.*", [this](const lcm::ReceiveBuffer& rb, const std::string& ch) {
+      if (ch == "CHAT_" + name_) return;
+      ++heard_[ch];
+      ++total_;
+      // Answer from the handler too: a message published while the queue is dispatched.
+      if (rb.data_size > 0 && static_cast<const std::uint8_t*>(rb.data)[0] == 0 && sent_ < count_) Send();
+    });
+  }
+  void Poll(runtime::WallClock::time_point) override {
+    if (sent_ < count_) Send();
+  }
+  bool ended() const override { return sent_ >= count_; }
+  const std::map<std::string, int>& heard() const { return heard_; }  // after Run
+  int total() const { return total_.load(); }                          // any time, any thread
+
+ private:
+  void Send() {
+    const std::uint8_t b[2] = {static_cast<std::uint8_t>(sent_ % 2), static_cast<std::uint8_t>(sent_)};
+    bus_.PublishRaw("CHAT_" + name_, b, sizeof b);
+    ++sent_;
+  }
+  runtime::Bus& bus_;
+  std::string name_;
+  int count_;
+  int sent_{0};
+  std::map<std::string, int> heard_;
+  std::atomic<int> total_{0};
+};
+
+// One exchange of kCount messages per node between 6 nodes on 3 lanes.
+void ExpectEveryMessageOnceOnEveryOtherLane() {
+  constexpr int kCount = 3000;
+  runtime::BusConfig config;
+  config.embedded = true;
+  Lanes lanes(3, config);
+  std::vector<Chatter*> nodes;
+  for (int i = 0; i < 6; ++i) {
+    auto n = std::make_unique<Chatter>(lanes.bus(i % 3), "n" + std::to_string(i), kCount);
+    nodes.push_back(n.get());
+    lanes.Add(i % 3, std::move(n));
+  }
+  const auto all_heard = [&] {
+    for (const Chatter* n : nodes) {
+      if (n->total() < 5 * kCount) return false;
+    }
+    return true;
+  };
+  const auto give_up = runtime::WallClock::now() + std::chrono::seconds(5);
+  lanes.Run([](runtime::WallClock::time_point) {},
+            [&] { return all_heard() || runtime::WallClock::now() > give_up; });
+  for (const Chatter* n : nodes) {
+    ASSERT_EQ(n->heard().size(), 5u);
+    for (const auto& [ch, k] : n->heard()) EXPECT_EQ(k, kCount) << ch;  // none lost, none twice
+  }
+}
+
+// The switchboard's rule is exact, not a timing: a message published from a
+// Poll while mail waits must still be forwarded (and the mail not). Several
+// rounds, as a slip shows only when mail arrives at that moment.
+TEST(Lanes, EveryMessageReachesEveryOtherLaneExactlyOnce) {
+  for (int round = 0; round < 5 && !HasFailure(); ++round) ExpectEveryMessageOnceOnEveryOtherLane();
 }
 
 TEST(Lanes, HotbunkIsBitIdenticalOn1_2And4Threads) {

@@ -99,10 +99,12 @@ void Lanes::Add(int lane, std::unique_ptr<EmbeddedNode> node) {
   lanes_.at(static_cast<std::size_t>(lane))->nodes.push_back(std::move(node));
 }
 
-// Publishes the inbox on the lane's bus (whose queue is empty: every
-// dispatch drains it), then dispatches the queue.
+// Dispatches what the lane's nodes published since (their polls), so that
+// the queue is empty, then publishes the inbox on the lane's bus and
+// dispatches that: the forwarder counts on the inbox being at the front.
 bool Lanes::Dispatch(Lane& lane, int index) {
   bool any = false;
+  while (lane.bus.HandleOnce(0) > 0) any = true;
   if (lane.has_mail.load(std::memory_order_acquire)) {
     {
       std::lock_guard<std::mutex> lk(lane.mu);
