@@ -47,8 +47,10 @@ std::map<std::string, int> GroupIndex(const std::vector<NodeSpec>& specs) {
 }  // namespace
 
 int LaneCount(int requested, const std::vector<NodeSpec>& specs) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int want = requested > 0 ? requested : cores;
+  // Default one thread: on the 2-core machine this was measured on, two
+  // lanes were slower than one (fleet of 8: 0.56-1.2x; docs/BENCHMARKS.md),
+  // so more threads are opt-in (--threads N) until they pay.
+  const int want = requested > 0 ? requested : 1;
   const int groups = static_cast<int>(GroupIndex(specs).size());
   return std::max(1, std::min(want, groups + 1));  // lane 0 has the orchestrator even without a group
 }

@@ -62,7 +62,7 @@ const char* kRunUsage =
     "Runs SCENARIO (YAML). Distributed (default): one process per node over udpm\n"
     "multicast; --embedded: every node in this process over a direct in-process\n"
     "queue; --memq: the same over LCM's memq:// provider. Same results in all three.\n"
-    "  --threads N   embedded: run the nodes on N threads (default: one per core; at most\n"
+    "  --threads N   embedded: run the nodes on N threads (default 1: more did not pay on 2 cores; at most\n"
     "                one per vehicle, plus one). Same results on any number of threads.\n"
     "  --out DIR     run directory (default runs/<scenario>-<UTC stamp>)\n"
     "  --rtf X       pace at X sim seconds per wall second (default max)\n"

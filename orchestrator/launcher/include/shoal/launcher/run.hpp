@@ -12,7 +12,7 @@ namespace shoal::launcher {
 
 struct RunOptions {
   bool embedded{false};
-  int threads{0};              // embedded: threads (lanes) to run the nodes on; 0 = one per core
+  int threads{0};              // embedded: threads (lanes) to run the nodes on; 0 = one (see lanes.cpp)
   std::string out_dir;         // "" = runs/<scenario>-<UTC stamp>
   double rtf{0.0};             // 0 = max
   bool seed_given{false};
