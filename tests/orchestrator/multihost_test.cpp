@@ -234,9 +234,8 @@ TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
   // rv on host b loses its multicast route for 1 s mid-run: its sends fail
   // (ENETUNREACH), are counted as lost datagrams and recovered once the
   // route is back. Paced (--rtf 20) so the flap falls inside the run.
-  const std::string scenario =
-      Write("flap.yaml", Hotbunk(100, "orchestrator: {hard_timeout_s: 5, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
-                                      "placement: {rv: " + lan_->ns("b") + "}\n"));
+  // Placed from the command line (the shipped scenario unchanged but for its length).
+  const std::string scenario = Write("flap.yaml", Hotbunk(100, "orchestrator: {hard_timeout_s: 5}\n"));
   std::thread flap([&] {
     // Once the run is going: controllers start last, the orchestrator after them.
     EXPECT_TRUE(WaitForProcess(*lan_, "b", "shoal-controller", 20.0));
@@ -244,7 +243,8 @@ TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
     RunCmd("ip -n " + lan_->ns("b") + " route del 224.0.0.0/4 dev eth0; sleep 1; ip -n " + lan_->ns("b") +
            " route add 224.0.0.0/4 dev eth0");
   });
-  const auto r = Run(scenario, dir_.path() + "/flap", "--rtf 20");
+  const auto r = Run(scenario, dir_.path() + "/flap",
+                     "--rtf 20 --place rv=" + lan_->ns("b") + " --remote-shell 'ip netns exec {host} sh -c {cmd}'");
   flap.join();
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = Summary(dir_.path() + "/flap");
@@ -401,6 +401,9 @@ TEST_F(MultiHost, PlacementMistakesAreBadInput) {
     EXPECT_NE(r.output.find(want), std::string::npos) << r.output;
   };
   bad("placement: {rvv: hb}\n", "", "placement.rvv: is not a node of this run");
+  bad("", "--place rvv=hb", "--place rvv: is not a node of this run");
+  bad("", "--place rv=hb --remote-shell 'ssh {host}'", "--remote-shell must contain {host} and {cmd}");
+  bad("", "--place rv=hb --remote-shell 'ssh {host} {cmd} {x}'", "--remote-shell: orchestrator.remote_shell: unknown placeholder {x}");
   bad("placement: {rv: hb}\n", "--lcm-ttl 0", "--lcm-ttl 0 keeps multicast on this host, but rv on hb");
   bad("placement: {rv: hb}\nhosts: {hc: {workdir: /tmp}}\n", "", "no node of this run is placed on host 'hc'");
   bad("orchestrator: {remote_shell: 'ssh {host}'}\n", "", "must contain {cmd}");

@@ -29,7 +29,9 @@ void ApplyPlacement(const runtime::Scenario& s, std::vector<NodeSpec>* specs) {
     if (!names.count(node)) {
       std::string known;
       for (const auto& n : *specs) known += (known.empty() ? "" : ", ") + n.name;
-      placement->Fail(node, "is not a node of this run (nodes: " + known + ")");
+      const std::string why = "is not a node of this run (nodes: " + known + ")";
+      if (placement && placement->Has(node)) placement->Fail(node, why);
+      throw runtime::ConfigError("--place " + node + ": " + why);
     }
   }
   // Explicit placements first, then controllers follow their vehicles.
@@ -108,7 +110,14 @@ void ValidateRemoteShells(const runtime::Scenario& s) {
       where.Fail("remote_shell", e.what());
     }
   };
-  if (auto o = s.root.OptionalChild("orchestrator")) check("", *o);
+  try {
+    RemoteArgv(s, "", "node", {"/bin/true"});
+  } catch (const std::invalid_argument& e) {
+    if (auto o = s.root.OptionalChild("orchestrator"); o && o->Has("remote_shell") && s.remote_shell == o->String("remote_shell")) {
+      check("", *o);
+    }
+    throw runtime::ConfigError(std::string("--remote-shell: ") + e.what());
+  }
   for (const auto& [host, spec] : s.hosts) {
     if (!spec.remote_shell.empty()) check(host, s.root.Child("hosts").Child(host));
   }

@@ -490,8 +490,12 @@ std::string NoMulticastHelp(const std::string& why) {
          "in one process with `shoal run SCENARIO --embedded`.\n";
 }
 
-RunResult Run(const runtime::Scenario& scenario, const RunOptions& opt_in, const std::string& bin_dir) {
+RunResult Run(const runtime::Scenario& scenario_in, const RunOptions& opt_in, const std::string& bin_dir) {
   RunOptions opt = opt_in;
+  // The command line's placement and remote shell over the scenario's.
+  runtime::Scenario scenario = scenario_in;
+  for (const auto& [node, host] : opt.placement) scenario.placement[node] = host;
+  if (!opt.remote_shell.empty()) scenario.remote_shell = opt.remote_shell;
   RunResult res;
   res.out_dir = opt.out_dir.empty() ? "runs/" + scenario.name + "-" + UtcStamp() : opt.out_dir;
   // Validation first: bad input is reported before anything is written.

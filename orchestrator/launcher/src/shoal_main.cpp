@@ -72,6 +72,10 @@ const char* kRunUsage =
     "                keeps serving the finished run until Ctrl-C. With --rtf 10 or so\n"
     "                it runs at a watchable pace.\n"
     "  --view-port P the page's port (default 8765; 0 = any free port); --view-host H (127.0.0.1)\n"
+    "  --place NODE=HOST,...  run nodes on other hosts (over the scenario's placement:; a\n"
+    "                controller follows its vehicle); docs/MULTIHOST.md\n"
+    "  --remote-shell T  how to start a node there (default: orchestrator.remote_shell,\n"
+    "                'ssh {host} {cmd}'); the TTL becomes 1 when a node is elsewhere\n"
 
     "External controllers (docs/CONTROLLER.md): `controller: {command: CMD}` is started\n"
     "by the run (its output in DIR/<vehicle>-controller.log); `controller: external` is\n"
@@ -93,7 +97,8 @@ int RunMain(int argc, char** argv) {
     return 0;
   }
   const auto unknown = a.Unknown({"embedded", "memq", "out", "rtf", "seed", "quiet", "no-log", "run-id", "lcm-group",
-                                 "lcm-port", "lcm-ttl", "lcm-url", "view", "view-port", "view-host"});
+                                 "lcm-port", "lcm-ttl", "lcm-url", "view", "view-port", "view-host", "place",
+                                 "remote-shell"});
   if (!unknown.empty() || a.positional().size() != 1) {
     std::cerr << "shoal run: " << (unknown.empty() ? "give exactly one SCENARIO" : "unknown option " + unknown.front())
               << "\n" << kRunUsage;
@@ -118,6 +123,18 @@ int RunMain(int argc, char** argv) {
     o.bus = runtime::BusConfigFromArgs(a);
     o.port_given = a.Has("lcm-port");
     o.ttl_given = a.Has("lcm-ttl") || a.Has("lcm-url");
+    for (const auto& item : runtime::SplitList(a.Get("place"))) {
+      const auto eq = item.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--place: '" + item + "' is not NODE=HOST");
+      const std::string host = item.substr(eq + 1);
+      o.placement[item.substr(0, eq)] = host == "local" ? "" : host;
+    }
+    o.remote_shell = a.Get("remote-shell");
+    if (a.Has("remote-shell") && (o.remote_shell.find("{host}") == std::string::npos ||
+                                  (o.remote_shell.find("{cmd}") == std::string::npos &&
+                                   o.remote_shell.find("{cmd_quoted}") == std::string::npos))) {
+      throw std::invalid_argument("--remote-shell must contain {host} and {cmd} (e.g. 'ssh {host} {cmd}'; docs/MULTIHOST.md)");
+    }
     o.run_id = a.Get("run-id");
     if (a.Has("run-id") && (o.run_id.empty() || o.run_id.find_first_of(" \t\n,") != std::string::npos)) {
       throw std::invalid_argument("--run-id must be a non-empty word without spaces or commas");

@@ -1,6 +1,7 @@
 #pragma once
 // `shoal run`: starts (or composes) the nodes of a scenario, the orchestrator
 // and the recorder; writes DIR/log.lcm, DIR/summary.json and node logs.
+#include <map>
 #include <string>
 
 #include "shoal/launcher/nodes.hpp"
@@ -19,6 +20,8 @@ struct RunOptions {
   runtime::BusConfig bus;
   bool port_given{false};      // --lcm-port given: use that block (else the first free one)
   bool ttl_given{false};       // --lcm-ttl or --lcm-url given (else the TTL follows placement)
+  std::map<std::string, std::string> placement;  // --place NODE=HOST,...: over the scenario's placement:
+  std::string remote_shell;    // --remote-shell TEMPLATE: over orchestrator.remote_shell ("" = the scenario's)
   std::string run_id;          // "" = <scenario>-<pid>-<UTC stamp>
   bool quiet{false};
   bool log{true};              // record log.lcm
