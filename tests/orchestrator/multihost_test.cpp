@@ -255,6 +255,27 @@ TEST_F(MultiHost, AOneSecondRouteFlapIsSurvived) {
   EXPECT_EQ(Digests(s), Digests(Summary(dir_.path() + "/emb")));
 }
 
+TEST_F(MultiHost, APartitionLongerThanTheTimeoutAbortsNamingTheHost) {
+  // Host b loses its route for good: rv is alive but silent; the
+  // orchestrator's timeout message gets the culprit's host appended.
+  const std::string scenario = Write(
+      "part.yaml", Hotbunk(800, "orchestrator: {hard_timeout_s: 1, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
+                                "placement: {rv: " + lan_->ns("b") + "}\n"));
+  std::thread cut([&] {
+    EXPECT_TRUE(WaitForProcess(*lan_, "b", "shoal-controller", 20.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    RunCmd("ip -n " + lan_->ns("b") + " route del 224.0.0.0/4 dev eth0");
+  });
+  const auto r = Run(scenario, dir_.path() + "/part", "--rtf 5");
+  cut.join();
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  const auto sum = Summary(dir_.path() + "/part");
+  const std::string reason = sum.Find("abort_reason")->text();
+  EXPECT_NE(reason.find("'rv'"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("runs on host " + lan_->ns("b")), std::string::npos) << reason;
+  EXPECT_EQ(sum.Find("culprit_host")->text(), lan_->ns("b"));
+}
+
 TEST_F(MultiHost, KillingEveryProcessOfAHostAbortsAtOnceNamingTheHost) {
   // hard_timeout_s 30: a silence timeout would take 30 s; the launcher sees
   // its remote shells die and aborts at once.
