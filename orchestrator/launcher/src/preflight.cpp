@@ -5,11 +5,9 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "shoal/launcher/children.hpp"
@@ -55,13 +53,6 @@ bool Contains(const std::string& csv, const std::string& item) {
     if (x == item) return true;
   }
   return false;
-}
-
-std::string FileText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
@@ -174,7 +165,7 @@ std::string PreflightHosts(const runtime::Scenario& s, const RunContext& ctx, co
                             std::to_string(ctx.bus.base_port + 1 + runtime::kHashedPorts);
   for (auto& h : hosts) {
     if (h.heard && h.heard_us && h.probe->status() == 0) continue;
-    const std::string log = FileText(h.probe->log_path());
+    const std::string log = h.probe->LogTail(50);  // the probe says a few lines at most
     std::string cause;
     const int code = WIFEXITED(h.probe->status()) ? WEXITSTATUS(h.probe->status()) : -1;
     const bool no_route = log.find("Network is unreachable") != std::string::npos ||
