@@ -75,7 +75,7 @@ const char* kRunUsage =
     "  --place NODE=HOST,...  run nodes on other hosts (over the scenario's placement:; a\n"
     "                controller follows its vehicle); docs/MULTIHOST.md\n"
     "  --remote-shell T  how to start a node there (default: orchestrator.remote_shell,\n"
-    "                'ssh {host} {cmd}'); the TTL becomes 1 when a node is elsewhere\n"
+    "                'ssh -o BatchMode=yes {host} {cmd}'); the TTL becomes 1 when a node is elsewhere\n"
 
     "External controllers (docs/CONTROLLER.md): `controller: {command: CMD}` is started\n"
     "by the run (its output in DIR/<vehicle>-controller.log); `controller: external` is\n"

@@ -75,7 +75,7 @@ struct Scenario {
   // Template that starts a node on another host (docs/MULTIHOST.md): a
   // /bin/sh command line with {host}, {cmd} (or {cmd_quoted}), {workdir},
   // {bin_dir}, {name} replaced by shell-quoted values.
-  std::string remote_shell{"ssh {host} {cmd}"};
+  std::string remote_shell{"ssh -o BatchMode=yes {host} {cmd}"};  // BatchMode: no password prompt (a missing key fails the preflight)
   double orphan_s{5.0};             // a node exits when it hears nothing from the orchestrator this long, s
   int lcm_ttl{-1};                  // orchestrator.lcm_ttl: multicast TTL (-1 = from placement: 0 one host, 1 several)
   std::map<std::string, std::string> placement;  // node name -> host (`placement:`; "" or "local" = the launcher's host)
