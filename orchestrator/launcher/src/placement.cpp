@@ -36,7 +36,16 @@ void ApplyPlacement(const runtime::Scenario& s, std::vector<NodeSpec>* specs) {
   }
   // Explicit placements first, then controllers follow their vehicles.
   for (auto& n : *specs) {
-    if (auto it = s.placement.find(n.name); it != s.placement.end()) n.host = it->second;
+    if (auto it = s.placement.find(n.name); it != s.placement.end()) {
+      if (n.kind == "external-controller" && !it->second.empty()) {
+        const std::string why = "is an external controller: its command runs on the launcher's host (start the "
+                                "remote part from the command itself, e.g. with ssh)";
+        if (placement && placement->Has(n.name)) placement->Fail(n.name, why);
+        throw runtime::ConfigError("--place " + n.name + ": " + why);
+      }
+      n.host = it->second;
+    }
+    if (n.kind == "external-controller") n.host.clear();  // started here (external_controllers.hpp)
   }
   for (auto& n : *specs) {
     if (n.follows.empty() || s.placement.count(n.name)) continue;
