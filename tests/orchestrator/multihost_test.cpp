@@ -259,7 +259,7 @@ TEST_F(MultiHost, APartitionLongerThanTheTimeoutAbortsNamingTheHost) {
   // Host b loses its route for good: rv is alive but silent; the
   // orchestrator's timeout message gets the culprit's host appended.
   const std::string scenario = Write(
-      "part.yaml", Hotbunk(800, "orchestrator: {hard_timeout_s: 1, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
+      "part.yaml", Hotbunk(800, "orchestrator: {hard_timeout_s: 3, remote_shell: 'ip netns exec {host} sh -c {cmd}'}\n"
                                 "placement: {rv: " + lan_->ns("b") + "}\n"));
   std::thread cut([&] {
     EXPECT_TRUE(WaitForProcess(*lan_, "b", "shoal-controller", 20.0));
@@ -273,6 +273,7 @@ TEST_F(MultiHost, APartitionLongerThanTheTimeoutAbortsNamingTheHost) {
   const std::string reason = sum.Find("abort_reason")->text();
   EXPECT_NE(reason.find("'rv'"), std::string::npos) << reason;
   EXPECT_NE(reason.find("runs on host " + lan_->ns("b")), std::string::npos) << reason;
+  ASSERT_NE(sum.Find("culprit_host"), nullptr) << reason;
   EXPECT_EQ(sum.Find("culprit_host")->text(), lan_->ns("b"));
 }
 
@@ -297,6 +298,7 @@ TEST_F(MultiHost, KillingEveryProcessOfAHostAbortsAtOnceNamingTheHost) {
   const std::string reason = sum.Find("abort_reason")->text();
   EXPECT_NE(reason.find("on host " + lan_->ns("b")), std::string::npos) << reason;
   EXPECT_NE(reason.find("killed by signal 9"), std::string::npos) << reason;
+  ASSERT_NE(sum.Find("culprit_host"), nullptr) << reason;
   EXPECT_EQ(sum.Find("culprit_host")->text(), lan_->ns("b"));
   EXPECT_EQ(HostOf(sum, "rv"), lan_->ns("b"));
 }
