@@ -29,12 +29,23 @@ void ApplyPlacement(const runtime::Scenario& s, std::vector<NodeSpec>* specs) {
     if (!names.count(node)) {
       std::string known;
       for (const auto& n : *specs) known += (known.empty() ? "" : ", ") + n.name;
-      placement->Fail(node, "is not a node of this run (nodes: " + known + ")");
+      const std::string why = "is not a node of this run (nodes: " + known + ")";
+      if (placement && placement->Has(node)) placement->Fail(node, why);
+      throw runtime::ConfigError("--place " + node + ": " + why);
     }
   }
   // Explicit placements first, then controllers follow their vehicles.
   for (auto& n : *specs) {
-    if (auto it = s.placement.find(n.name); it != s.placement.end()) n.host = it->second;
+    if (auto it = s.placement.find(n.name); it != s.placement.end()) {
+      if (n.kind == "external-controller" && !it->second.empty()) {
+        const std::string why = "is an external controller: its command runs on the launcher's host (start the "
+                                "remote part from the command itself, e.g. with ssh)";
+        if (placement && placement->Has(n.name)) placement->Fail(n.name, why);
+        throw runtime::ConfigError("--place " + n.name + ": " + why);
+      }
+      n.host = it->second;
+    }
+    if (n.kind == "external-controller") n.host.clear();  // started here (external_controllers.hpp)
   }
   for (auto& n : *specs) {
     if (n.follows.empty() || s.placement.count(n.name)) continue;
@@ -108,7 +119,14 @@ void ValidateRemoteShells(const runtime::Scenario& s) {
       where.Fail("remote_shell", e.what());
     }
   };
-  if (auto o = s.root.OptionalChild("orchestrator")) check("", *o);
+  try {
+    RemoteArgv(s, "", "node", {"/bin/true"});
+  } catch (const std::invalid_argument& e) {
+    if (auto o = s.root.OptionalChild("orchestrator"); o && o->Has("remote_shell") && s.remote_shell == o->String("remote_shell")) {
+      check("", *o);
+    }
+    throw runtime::ConfigError(std::string("--remote-shell: ") + e.what());
+  }
   for (const auto& [host, spec] : s.hosts) {
     if (!spec.remote_shell.empty()) check(host, s.root.Child("hosts").Child(host));
   }
