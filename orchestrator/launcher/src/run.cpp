@@ -158,10 +158,10 @@ std::string Quote(const std::string& s) { return runtime::Json::Quoted(s); }
 
 // ---- embedded: every node in this process ----------------------------------
 
-// With external controllers: one thread and one bus, bridged to udpm
-// (external_controllers.hpp); the bridge and the controllers' wait are
-// polled between the queue's messages.
-Outcome DriveEmbeddedBridged(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
+// One thread and one bus (the default, and always with external
+// controllers: they are bridged to udpm, external_controllers.hpp, and the
+// bridge and the controllers' wait are polled between the queue's messages).
+Outcome DriveEmbeddedOneBus(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
   Outcome out;
   runtime::Bus bus(plan.ctx.bus);
   std::unique_ptr<Recorder> recorder;
@@ -237,8 +237,9 @@ Outcome DriveEmbeddedBridged(const runtime::Scenario& scenario, const RunOptions
 }
 
 Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
+  if (LaneCount(opt.threads, plan.specs) == 1) return DriveEmbeddedOneBus(scenario, opt, plan);
   for (const auto& n : plan.specs) {
-    if (n.kind == "external-controller") return DriveEmbeddedBridged(scenario, opt, plan);
+    if (n.kind == "external-controller") return DriveEmbeddedOneBus(scenario, opt, plan);
   }
   Outcome out;
   // One lane per thread (launcher/lanes.hpp); lane 0 has the recorder and the orchestrator.
