@@ -882,7 +882,8 @@ initScene();
 initTransport();
 document.getElementById('vz-value').textContent = '×' + vz();
 mark('boot');
-fetch('/api/run').then(r => r.json()).then(run => {
+// The request left in <head> (index.html), while three.js was still being parsed.
+(window.shoalRunRequest || fetch('/api/run')).then(r => r.json()).then(run => {
   if (run.live) { startLive(); return; }
   start(run);
 }).catch(e => { document.getElementById('status').textContent = 'cannot load the run: ' + e; });
