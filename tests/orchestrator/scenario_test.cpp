@@ -127,6 +127,12 @@ TEST(ShoalCli, BadFlagsAndFilesOfTheOtherCommandsAreUsageErrors) {
   r = testing::RunCmd(testing::ShoalBin() + " bench sync --participants 1,x");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--participants: 'x': want an integer"), std::string::npos) << r.output;
+  r = testing::RunCmd(testing::ShoalBin() + " bench sync --hosts 65");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts: want 1..64"), std::string::npos) << r.output;
+  r = testing::RunCmd(testing::ShoalBin() + " bench sync --hosts 2 --mode embedded");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts needs --mode distributed"), std::string::npos) << r.output;
   r = testing::RunCmd(testing::ShoalBin() + " bench mission --fleet 0");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--fleet: '0': want an integer in [1, 64]"), std::string::npos) << r.output;

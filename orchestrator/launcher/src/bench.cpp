@@ -550,6 +550,10 @@ int BenchMain(int argc, char** argv, const std::string& bin_dir) {
   const long long windows = a.GetInt("windows", 5000);
   const int hosts = static_cast<int>(a.GetInt("hosts", 0));
   const std::string mode = a.Get("mode", hosts > 0 ? "distributed" : "all");
+  if (hosts < 0 || hosts > 64) {
+    std::cerr << "shoal bench sync: --hosts: want 1..64 netns hosts\n";
+    return kExitUsage;
+  }
   if (hosts > 0 && mode != "distributed") {
     std::cerr << "shoal bench sync: --hosts needs --mode distributed\n";
     return kExitUsage;
