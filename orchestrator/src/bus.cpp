@@ -161,7 +161,13 @@ void Bus::SubscribeRawOnOffset(int offset, const std::string& channel_regex, Raw
   if (direct()) {
     handlers_.push_back(std::make_unique<RawHandler>(std::move(h)));
     direct_subs_.push_back({channel_regex, IsRegex(channel_regex), handlers_.back().get()});
-    direct_routes_.clear();
+    // Queued messages point at their routes: extend them, never rebuild.
+    const DirectSub& sub = direct_subs_.back();
+    for (auto& [ch, route] : direct_routes_) {
+      if (sub.is_regex ? std::regex_match(ch, std::regex(sub.pattern)) : sub.pattern == ch) {
+        route->handlers.push_back(sub.handler);
+      }
+    }
     return;
   }
   if (!config_.embedded) {  // udpm: Shoal's receive socket on that port
@@ -227,8 +233,24 @@ const std::vector<Bus::RawHandler*>& Bus::Route(const std::vector<DirectSub>& su
   return routes.emplace(channel, std::move(hs)).first->second;
 }
 
-const std::vector<Bus::RawHandler*>& Bus::DirectHandlers(const std::string& channel) {
-  return Route(direct_subs_, direct_routes_, channel);
+Bus::DirectRoute& Bus::DirectRouteFor(const std::string& channel) {
+  auto it = direct_routes_.find(channel);
+  if (it != direct_routes_.end()) return *it->second;
+  if (direct_routes_.size() > 4096) {
+    // Channels named by strangers (through a bridge) must not grow it without
+    // bound; a route without handlers has no queued message pointing at it.
+    for (auto r = direct_routes_.begin(); r != direct_routes_.end();) {
+      r = r->second->handlers.empty() ? direct_routes_.erase(r) : std::next(r);
+    }
+  }
+  auto route = std::make_unique<DirectRoute>();
+  route->channel = channel;
+  for (const auto& sub : direct_subs_) {
+    if (sub.is_regex ? std::regex_match(channel, std::regex(sub.pattern)) : sub.pattern == channel) {
+      route->handlers.push_back(sub.handler);
+    }
+  }
+  return *direct_routes_.emplace(channel, std::move(route)).first->second;
 }
 
 int Bus::SingleUrlPort() const { return config_.base_port; }  // BusConfig holds the URL's parts
@@ -265,9 +287,12 @@ int Bus::DrainSocket(Instance& inst) {
   return messages;
 }
 
-void Bus::EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes) {
-  if (DirectHandlers(channel).empty()) return;
-  direct_queue_.push_back({channel, std::move(bytes)});
+void Bus::EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes, bool after_queued) {
+  DirectRoute& route = DirectRouteFor(channel);
+  if (route.handlers.empty()) return;
+  const int depth = direct_dispatching_ && !after_queued ? direct_depth_ + 1 : 0;
+  const bool first = direct_dispatching_ && !after_queued && depth <= kMaxDepthFirst;
+  (first ? direct_staged_.emplace_back() : direct_queue_.emplace_back()) = {&route, std::move(bytes), depth};
 }
 
 int Bus::HandleOnce(int timeout_ms) {
@@ -301,9 +326,27 @@ int Bus::HandleUntil(WallClock::time_point deadline) {
     rb.data = m.bytes.data();
     rb.data_size = static_cast<std::uint32_t>(m.bytes.size());
     rb.recv_utime = 0;
-    // Copy: a handler may subscribe (and so rebuild the routes) while we iterate.
-    const std::vector<RawHandler*> hs = DirectHandlers(m.channel);
-    for (RawHandler* h : hs) (*h)(rb, m.channel);
+    // The handlers subscribed when it was dispatched: a handler that
+    // subscribes appends to the list (by index: the vector may move).
+    const DirectRoute& route = *m.route;
+    const std::size_t n = route.handlers.size();
+    {
+      // What the handlers publish goes first (even when one throws).
+      struct Staging {
+        Bus& bus;
+        explicit Staging(Bus& b) : bus(b) { bus.direct_dispatching_ = true; }
+        ~Staging() {
+          bus.direct_dispatching_ = false;
+          if (bus.direct_staged_.empty()) return;
+          bus.direct_queue_.insert(bus.direct_queue_.begin(), std::make_move_iterator(bus.direct_staged_.begin()),
+                                   std::make_move_iterator(bus.direct_staged_.end()));
+          bus.direct_staged_.clear();
+        }
+      } staging(*this);
+      direct_depth_ = m.depth;
+      for (std::size_t i = 0; i < n; ++i) (*route.handlers[i])(rb, route.channel);
+    }
+    if (spare_bytes_.size() < 256) spare_bytes_.push_back(std::move(m.bytes));
     return 1;
   }
   if (config_.embedded && queued_ > 0 && instances_[0]) {

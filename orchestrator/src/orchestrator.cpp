@@ -24,14 +24,14 @@ Orchestrator::Orchestrator(runtime::Bus& bus, OrchestratorParams params)
 void Orchestrator::Flush() {
   for (auto& m : s_.TakeOutgoing()) {
     if (auto* g = std::get_if<shoal::grant_t>(&m)) {
-      bus_.Publish("SHOAL_GRANT", *g);
+      bus_.PublishAfterQueued("SHOAL_GRANT", *g);
     } else if (auto* a = std::get_if<shoal::abort_t>(&m)) {
-      bus_.Publish("SHOAL_ABORT", *a);
+      bus_.PublishAfterQueued("SHOAL_ABORT", *a);
     } else if (auto* e = std::get_if<shoal::run_end_t>(&m)) {
       run_end_ = *e;
       have_run_end_ = true;
       // A few copies at once; RepeatRunEnd sends more while the process lingers.
-      for (int i = 0; i < 3; ++i) bus_.Publish("SHOAL_RUN_END", run_end_);
+      for (int i = 0; i < 3; ++i) bus_.PublishAfterQueued("SHOAL_RUN_END", run_end_);
     }
   }
 }
@@ -64,7 +64,7 @@ void Orchestrator::Abort(const std::string& culprit, const std::string& reason) 
 }
 
 void Orchestrator::RepeatRunEnd() {
-  if (have_run_end_) bus_.Publish("SHOAL_RUN_END", run_end_);
+  if (have_run_end_) bus_.PublishAfterQueued("SHOAL_RUN_END", run_end_);
 }
 
 double Orchestrator::wall_s() const {

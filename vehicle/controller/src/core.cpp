@@ -17,9 +17,9 @@ ControllerCore::ControllerCore(ControllerConfig config, const world::Geodetic& o
     : config_(std::move(config)), dr_(origin, StartPosition(config_, origin)), mission_(MakeMission(config_)) {}
 
 std::optional<Output> ControllerCore::Step(const Input& in) {
-  if (auto it = cache_.find(in.utime); it != cache_.end()) {
+  if (const Output* cached = cache_.Find(in.utime)) {
     ++retransmissions_;
-    return it->second;
+    return *cached;
   }
   if (started_ && in.utime < last_utime_) return std::nullopt;
 
@@ -39,8 +39,7 @@ std::optional<Output> ControllerCore::Step(const Input& in) {
   out.dat_ping_target = step.dat_ping_target;
   out.events = std::move(step.events);
 
-  cache_.emplace(in.utime, out);
-  while (cache_.size() > kCacheDepth) cache_.erase(cache_.begin());
+  cache_.Put(in.utime, out);
   last_utime_ = in.utime;
   started_ = true;
   ++steps_;

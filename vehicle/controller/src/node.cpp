@@ -88,6 +88,7 @@ ControllerNode::ControllerNode(runtime::Bus& bus, std::string vehicle, Controlle
     : bus_(bus),
       vehicle_(std::move(vehicle)),
       sender_(vehicle_ + ".controller"),
+      command_channel_(CommandChannel(vehicle_)),
       run_id_(std::move(run_id)),
       core_(std::move(config), origin) {
   bus_.Subscribe<shoal::vehicle_state_t>(StateChannel(vehicle_),
@@ -111,9 +112,9 @@ void ControllerNode::HandleState(const shoal::vehicle_state_t& s) {
   if (ended_) return;
   if (run_id_.empty()) run_id_ = s.run_id;
   if (s.run_id != run_id_) return;  // another run on the same bus
-  if (auto it = sent_.find(s.utime); it != sent_.end()) {
+  if (const auto* sent = sent_.Find(s.utime)) {
     ++repeats_;
-    bus_.Publish(CommandChannel(vehicle_), it->second);
+    bus_.Publish(command_channel_, *sent);
     return;
   }
   const std::optional<Output> out = core_.Step(ToInput(s));
@@ -122,9 +123,8 @@ void ControllerNode::HandleState(const shoal::vehicle_state_t& s) {
     return;
   }
   const shoal::vehicle_command_t cmd = ToCommand(*out, run_id_, sender_, ++seq_, core_.config().gains.vbs_neutral_m3);
-  sent_.emplace(s.utime, cmd);
-  while (sent_.size() > ControllerCore::kCacheDepth) sent_.erase(sent_.begin());
-  bus_.Publish(CommandChannel(vehicle_), cmd);
+  sent_.Put(s.utime, cmd);
+  bus_.Publish(command_channel_, cmd);
   if (on_event_) {
     for (const auto& e : out->events) on_event_(out->utime, vehicle_, e);
   }

@@ -109,16 +109,15 @@ class Bus {
   // Returns false when the send failed (the datagram is lost; counted).
   template <class Msg>
   bool Publish(const std::string& channel, const Msg& msg) {
-    if (direct()) {
-      const int n = msg.getEncodedSize();
-      std::vector<std::uint8_t> bytes(static_cast<std::size_t>(n));
-      if (msg.encode(bytes.data(), 0, n) == n) EnqueueDirect(channel, std::move(bytes));
-      return true;
-    }
-    const int n = msg.getEncodedSize();
-    if (scratch_.size() < static_cast<std::size_t>(n)) scratch_.resize(static_cast<std::size_t>(n));
-    if (msg.encode(scratch_.data(), 0, n) != n) return false;
-    return PublishRaw(channel, scratch_.data(), static_cast<unsigned>(n));
+    return PublishOrdered(channel, msg, false);
+  }
+  // The same, but on the direct queue behind everything queued, even from a
+  // handler (the orchestrator's GRANT, ABORT and RUN_END: a new window, or
+  // the run's end, comes after every message of the last one). Elsewhere
+  // the same as Publish.
+  template <class Msg>
+  bool PublishAfterQueued(const std::string& channel, const Msg& msg) {
+    return PublishOrdered(channel, msg, true);
   }
   bool PublishRaw(const std::string& channel, const void* data, unsigned size);
 
@@ -176,25 +175,66 @@ class Bus {
   const std::vector<SendFailure>& send_failure_causes() const { return send_failures_; }
 
  private:
+  template <class Msg>
+  bool PublishOrdered(const std::string& channel, const Msg& msg, bool after_queued) {
+    if (direct()) {
+      const int n = msg.getEncodedSize();
+      std::vector<std::uint8_t> bytes = TakeBytes(static_cast<std::size_t>(n));
+      if (msg.encode(bytes.data(), 0, n) == n) EnqueueDirect(channel, std::move(bytes), after_queued);
+      return true;
+    }
+    const int n = msg.getEncodedSize();
+    if (scratch_.size() < static_cast<std::size_t>(n)) scratch_.resize(static_cast<std::size_t>(n));
+    if (msg.encode(scratch_.data(), 0, n) != n) return false;
+    return PublishRaw(channel, scratch_.data(), static_cast<unsigned>(n));
+  }
   struct Instance;
   Instance& InstanceFor(int offset);
   bool direct() const { return config_.embedded && !config_.memq; }
 
-  // The direct in-process queue (embedded, not memq): FIFO of encoded
-  // messages, dispatched to every matching subscription as LCM would
-  // (exact names, or regexes anchored at both ends); a message with no
-  // subscriber is dropped at publish, as memq does.
+  // The direct in-process queue (embedded, not memq): encoded messages,
+  // dispatched to every matching subscription as LCM would (exact names, or
+  // regexes anchored at both ends); a message with no subscriber is dropped
+  // at publish, as memq does. Order: what the handlers of one message
+  // publish is dispatched next, in publish order, ahead of what was queued
+  // before that message (depth first); what is published outside a handler
+  // (timers, the WorkPool's finishes) and with PublishAfterQueued (a new
+  // window, the run's end) queues at the back, so nothing waits for longer
+  // than the rest of its window; and so does a message kMaxDepthFirst
+  // generations down a chain of handlers (a handler that answers every
+  // message with another cannot starve the queue). The order is fixed
+  // by the code, never by timing, so a run is the same at any thread count;
+  // it lets a vehicle's window start (its COMMAND handled, its substeps
+  // handed to the WorkPool) before the next vehicle's STATE is dispatched
+  // (docs/ARCHITECTURE.md, "Embedded runs on every core").
   struct DirectSub {
     std::string pattern;
     bool is_regex{false};
     RawHandler* handler{nullptr};
   };
-  struct DirectMsg {
+  // A channel's handlers. Never freed while the bus lives (queued messages
+  // point at it); a new subscription only appends to the lists it matches.
+  struct DirectRoute {
     std::string channel;
-    std::vector<std::uint8_t> bytes;
+    std::vector<RawHandler*> handlers;
   };
-  void EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes);
-  const std::vector<RawHandler*>& DirectHandlers(const std::string& channel);
+  struct DirectMsg {
+    DirectRoute* route{nullptr};
+    std::vector<std::uint8_t> bytes;
+    int depth{0};  // handlers between it and a message published outside one
+  };
+  // GRANT -> STATE -> COMMAND -> DONE -> ... is 4 deep; past 8, FIFO.
+  static constexpr int kMaxDepthFirst = 8;
+  void EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes, bool after_queued = false);
+  DirectRoute& DirectRouteFor(const std::string& channel);
+  // An encoding buffer of `n` bytes, reused from a dispatched message when one is spare.
+  std::vector<std::uint8_t> TakeBytes(std::size_t n) {
+    if (spare_bytes_.empty()) return std::vector<std::uint8_t>(n);
+    std::vector<std::uint8_t> b = std::move(spare_bytes_.back());
+    spare_bytes_.pop_back();
+    b.resize(n);
+    return b;
+  }
   static const std::vector<RawHandler*>& Route(const std::vector<DirectSub>& subs,
                                                std::unordered_map<std::string, std::vector<RawHandler*>>& routes,
                                                const std::string& channel);
@@ -206,7 +246,11 @@ class Bus {
   bool poll_dirty_{true};
   std::vector<DirectSub> direct_subs_;
   std::deque<DirectMsg> direct_queue_;
-  std::unordered_map<std::string, std::vector<RawHandler*>> direct_routes_;
+  std::vector<DirectMsg> direct_staged_;  // published by the handlers of the message being dispatched
+  bool direct_dispatching_{false};
+  int direct_depth_{0};  // of the message being dispatched
+  std::unordered_map<std::string, std::unique_ptr<DirectRoute>> direct_routes_;
+  std::vector<std::vector<std::uint8_t>> spare_bytes_;
   // Embedded mode keeps count of the messages memq has queued (memq queues a
   // message only when some handler matches its channel), so HandleOnce can
   // dispatch without a poll() system call while the count is positive.

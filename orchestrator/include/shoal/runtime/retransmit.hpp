@@ -60,6 +60,7 @@ class RtoEstimator {
     }
     ++samples_;
     recent_[next_recent_++ % recent_.size()] = x;
+    if (p_.min >= p_.max) return;  // a fixed timeout (a lossless run): no median to keep
     if (next_recent_ % kMedianEvery == 0 || samples_ <= static_cast<std::int64_t>(recent_.size())) UpdateMedian();
   }
 

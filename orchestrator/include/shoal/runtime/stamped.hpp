@@ -16,6 +16,7 @@
 
 #include "shoal/runtime/bus.hpp"
 #include "shoal/runtime/participant.hpp"
+#include "shoal/world/recent.hpp"
 #include <shoal/resend_t.hpp>
 
 namespace shoal::runtime {
@@ -27,15 +28,14 @@ template <class Msg>
 class StreamCache {
  public:
   StreamCache(Bus& bus, std::string channel, std::string run_id, std::size_t depth = 64)
-      : bus_(bus), channel_(std::move(channel)), run_id_(std::move(run_id)), depth_(depth) {
+      : bus_(bus), channel_(std::move(channel)), run_id_(std::move(run_id)), depth_(depth), cache_(depth) {
     bus_.Subscribe<shoal::resend_t>(ResendChannel(channel_),
                                     [this](const shoal::resend_t& r, const std::string&) {
                                       if (r.run_id != run_id_) return;
-                                      auto it = cache_.find(r.utime);
-                                      if (it != cache_.end()) {
+                                      if (const Msg* m = cache_.Find(r.utime)) {
                                         ++resent_;
-                                        bus_.Publish(channel_, it->second);
-                                      } else if (cache_.empty() || r.utime > cache_.rbegin()->first) {
+                                        bus_.Publish(channel_, *m);
+                                      } else if (cache_.empty() || r.utime > cache_.newest_stamp()) {
                                         // Asked for before it exists: the asker is already
                                         // past its timeout and backing off.
                                         if (awaited_.size() < depth_) awaited_.insert(r.utime);
@@ -43,8 +43,7 @@ class StreamCache {
                                     });
   }
   void Publish(const Msg& m) {
-    cache_[m.utime] = m;
-    while (cache_.size() > depth_) cache_.erase(cache_.begin());
+    cache_.Put(m.utime, m);
     bus_.Publish(channel_, m);
     // Someone asked for this before it existed, so its next request may be
     // several timeouts away: send it twice, and a lost copy costs nothing
@@ -55,10 +54,7 @@ class StreamCache {
     }
     awaited_.erase(awaited_.begin(), awaited_.lower_bound(m.utime));
   }
-  const Msg* Find(std::int64_t utime) const {
-    auto it = cache_.find(utime);
-    return it == cache_.end() ? nullptr : &it->second;
-  }
+  const Msg* Find(std::int64_t utime) const { return cache_.Find(utime); }
   const std::string& channel() const { return channel_; }
   long resent() const { return resent_; }
 
@@ -66,7 +62,7 @@ class StreamCache {
   Bus& bus_;
   std::string channel_, run_id_;
   std::size_t depth_;
-  std::map<std::int64_t, Msg> cache_;
+  world::Recent<Msg> cache_;
   std::set<std::int64_t> awaited_;  // requested before they were published
   long resent_{0};
 };

@@ -8,7 +8,6 @@
 // answered one and no longer cached cannot be answered without rewinding
 // and gets nullopt (the node then stays silent; the vehicle re-requests).
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,6 +18,7 @@
 #include "shoal/controller/missions.hpp"
 #include "shoal/controller/navigation.hpp"
 #include "shoal/controller/types.hpp"
+#include "shoal/world/recent.hpp"
 
 namespace shoal::controller {
 
@@ -41,7 +41,7 @@ class ControllerCore {
   DeadReckoning dr_;
   std::unique_ptr<Mission> mission_;
   LoopState loops_;
-  std::map<std::int64_t, Output> cache_;
+  world::Recent<Output> cache_{kCacheDepth};  // by window start
   std::int64_t last_utime_{0};
   bool started_{false};
   std::int64_t steps_{0};

@@ -12,12 +12,12 @@
 // except the vehicle, which needs exactly this answer.
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <string>
 
 #include "shoal/controller/core.hpp"
 #include "shoal/runtime/bus.hpp"
 #include "shoal/runtime/participant.hpp"
+#include "shoal/world/recent.hpp"
 #include <shoal/vehicle_command_t.hpp>
 #include <shoal/vehicle_state_t.hpp>
 
@@ -64,9 +64,9 @@ class ControllerNode {
   void HandleEnd(const std::string& run_id, bool aborted, const std::string& reason);
 
   runtime::Bus& bus_;
-  std::string vehicle_, sender_, run_id_;
+  std::string vehicle_, sender_, command_channel_, run_id_;
   ControllerCore core_;
-  std::map<std::int64_t, shoal::vehicle_command_t> sent_;
+  world::Recent<shoal::vehicle_command_t> sent_{ControllerCore::kCacheDepth};  // by window start
   std::int64_t seq_{0};
   std::int64_t repeats_{0};
   std::int64_t stale_{0};
