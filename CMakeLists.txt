@@ -20,6 +20,7 @@ enable_testing()
 # Bottom layer first: dependencies point one way (docs/ARCHITECTURE.md, layers).
 add_subdirectory(lcmtypes)
 add_subdirectory(world)
+add_subdirectory(codec)          # LCM message <-> in-process struct, one codec per message
 add_subdirectory(orchestrator)   # runtime (bottom) and launcher (top) targets
 add_subdirectory(environment)
 if(EXISTS ${CMAKE_SOURCE_DIR}/environment/tiles/CMakeLists.txt)

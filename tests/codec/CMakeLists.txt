@@ -1,0 +1,2 @@
+# codec/: one test per source file.
+shoal_add_test(codec_acoustic_test LABEL unit SOURCES acoustic_test.cpp DEPS shoal_codec)
