@@ -48,7 +48,6 @@ void Channel::Impl::Fix(DatOp& op, std::uint64_t op_id, const Arrival& a, const 
   az = std::remainder(az, 2.0 * kPi);
   if (az <= -kPi) az += 2.0 * kPi;
   DatFix fix;
-  fix.requester_address = req.params.address;
   fix.target_address = op.target;
   fix.ping_utime = op.ping_utime;
   fix.utime = std::min(CeilUtime(a.t_full_s), last_collected_candidate);
@@ -56,7 +55,7 @@ void Channel::Impl::Fix(DatOp& op, std::uint64_t op_id, const Arrival& a, const 
   fix.range_m = std::max(range, 0.0);
   fix.azimuth_rad = az;
   fix.elevation_rad = std::clamp(el, -0.5 * kPi, 0.5 * kPi);
-  out[fix.requester_address].dat_fixes.push_back(fix);
+  out[req.params.address].dat_fixes.push_back(fix);
 }
 
 }  // namespace shoal::acoustics

@@ -235,7 +235,7 @@ void Channel::Impl::OnCompletion(const Event& e) {
           msg.send_utime = tx.send_utime;
           msg.tx_start_s = tx.t_start_s;
           msg.arrival_s = a.t_full_s;
-          msg.arrival_utime = std::min(CeilUtime(a.t_full_s), last_collected_candidate);
+          msg.utime = std::min(CeilUtime(a.t_full_s), last_collected_candidate);
           msg.range_m = a.range_m;
           msg.snr_db = snr_db;
           out[msg.rx_address].messages.push_back(std::move(msg));

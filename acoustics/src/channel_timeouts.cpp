@@ -17,12 +17,11 @@ void Channel::Impl::OnTimeout(const Event& e) {
   ModemState& req = modems[op.requester];
   ++req.stats.dat_timeouts;
   DatFix fix;
-  fix.requester_address = req.params.address;
   fix.target_address = op.target;
   fix.ping_utime = op.ping_utime;
   fix.utime = std::min(CeilUtime(e.t_s), last_collected_candidate);
   fix.valid = false;
-  out[fix.requester_address].dat_fixes.push_back(fix);
+  out[req.params.address].dat_fixes.push_back(fix);
   MaybeErase(e.ref);
 }
 

@@ -5,7 +5,7 @@
 # (web/) compiled in, and a headless-Chromium driver for screenshots and tests.
 shoal_add_library(shoal_run_data
   SOURCES src/log_reader.cpp src/run_data.cpp src/run_dir.cpp src/run_json.cpp src/feed.cpp
-  DEPS shoal_lcmtypes shoal_runtime shoal_environment_node shoal_world shoal_bathymetry nlohmann_json::nlohmann_json)
+  DEPS shoal_lcmtypes shoal_codec shoal_runtime shoal_environment_node shoal_world shoal_bathymetry nlohmann_json::nlohmann_json)
 
 set(web_files index.html app.js style.css)
 set(web_deps "")

@@ -45,7 +45,7 @@ TEST(Timing, DelaysScaleExactlyWithRange) {
   EXPECT_NEAR(d30 / d15, 2.0, 2.0e-6);
   EXPECT_NEAR(got[3].range_m, 30.0, 1e-9);
   // Delivered at the first tick at or after full arrival, stamped with it.
-  EXPECT_EQ(got[2].arrival_utime, static_cast<std::int64_t>(std::ceil(got[2].arrival_s * 1e6 - 1e-6)));
+  EXPECT_EQ(got[2].utime, static_cast<std::int64_t>(std::ceil(got[2].arrival_s * 1e6 - 1e-6)));
 }
 
 TEST(Timing, MovingReceiverMeetsTheAnalyticIntercept) {

@@ -124,7 +124,7 @@ TEST(RvMission, PhaseSequenceSlowDownHandshakeRetryAck) {
   EXPECT_EQ(d.core.phase(), "HANDSHAKE");
   ASSERT_EQ(h.tx.size(), 1u);
   EXPECT_EQ(h.tx[0].dst_address, kSv);
-  EXPECT_EQ(h.tx[0].payload, "RELIEVE 1");
+  EXPECT_EQ(PayloadText(h.tx[0]), "RELIEVE 1");
   EXPECT_EQ(d.Count("event=RELIEVE_SENT to=2 attempt=1"), 1);
 
   // No ACK within ack_timeout_s: a retry.
@@ -289,7 +289,7 @@ TEST(SvMission, AnswersRelieveWithAckAndSurfaces) {
   const Output ack = d.Step(relieve, kSv);
   ASSERT_EQ(ack.tx.size(), 1u);
   EXPECT_EQ(ack.tx[0].dst_address, kRv);
-  EXPECT_EQ(ack.tx[0].payload, "ACK 2");
+  EXPECT_EQ(PayloadText(ack.tx[0]), "ACK 2");
   EXPECT_EQ(d.Count("event=RELIEVE_RECEIVED from=1"), 1);
   EXPECT_EQ(d.Count("event=ACK_SENT to=1 count=1"), 1);
   EXPECT_EQ(d.core.phase(), "SURFACING");

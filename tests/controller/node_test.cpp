@@ -127,7 +127,7 @@ TEST(ControllerNode, AdapterCopiesModemTrafficButNotTruth) {
   s.dat[0].azimuth_rad = 0.3;
   const Input in = ToInput(s);
   ASSERT_EQ(in.rx.size(), 1u);
-  EXPECT_EQ(in.rx[0].payload, "ACK 2");
+  EXPECT_EQ(PayloadText(in.rx[0]), "ACK 2");
   ASSERT_EQ(in.dat.size(), 1u);
   EXPECT_DOUBLE_EQ(in.dat[0].azimuth_rad, 0.3);
   Output o;
@@ -135,7 +135,7 @@ TEST(ControllerNode, AdapterCopiesModemTrafficButNotTruth) {
   ModemMessage m;
   m.dst_address = 2;
   m.message_id = 9;
-  m.payload = "RELIEVE 1";
+  m.payload = PayloadBytes("RELIEVE 1");
   o.tx.push_back(m);
   o.events = {"event=X"};
   o.vbs_volume_m3 = 700e-6;

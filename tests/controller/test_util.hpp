@@ -27,7 +27,7 @@ inline ModemMessage Rx(std::int32_t src, std::int32_t dst, const std::string& pa
   m.src_address = src;
   m.dst_address = dst;
   m.message_id = 1;
-  m.payload = payload;
+  m.payload = PayloadBytes(payload);
   m.range_m = 20.0;
   return m;
 }

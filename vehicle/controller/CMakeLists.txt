@@ -9,7 +9,7 @@ shoal_add_library(shoal_controller_core
   DEPS shoal_config shoal_world Eigen3::Eigen)
 shoal_add_library(shoal_controller
   SOURCES src/node.cpp
-  DEPS shoal_controller_core shoal_runtime)
+  DEPS shoal_controller_core shoal_runtime shoal_codec)
 
 shoal_add_executable(shoal-controller SOURCES tools/controller_main.cpp DEPS shoal_controller)
 

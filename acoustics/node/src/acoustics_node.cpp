@@ -7,44 +7,13 @@
 #include <shoal/abort_t.hpp>
 #include <shoal/acoustic_frames_t.hpp>
 
+#include "shoal/codec/acoustic.hpp"
 #include "shoal/world/random.hpp"
 
 namespace shoal::acoustics {
 namespace {
 
 bool Finite(const double (&v)[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-
-Pose ToPose(const shoal::vehicle_pose_t& p) {
-  Pose out;
-  out.p_ned_m = {p.p_ned_m[0], p.p_ned_m[1], p.p_ned_m[2]};
-  out.rpy_rad = {p.rpy_rad[0], p.rpy_rad[1], p.rpy_rad[2]};
-  out.v_ned_mps = {p.v_ned_mps[0], p.v_ned_mps[1], p.v_ned_mps[2]};
-  return out;
-}
-
-shoal::acoustic_message_t ToMessage(const ReceivedMessage& m) {
-  shoal::acoustic_message_t a{};
-  a.utime = m.arrival_utime;
-  a.src_address = m.src_address;
-  a.dst_address = m.dst_address;
-  a.message_id = m.message_id;
-  a.payload = m.payload;
-  a.size = static_cast<std::int32_t>(a.payload.size());
-  a.range_m = m.range_m;
-  return a;
-}
-
-shoal::dat_fix_t ToFix(const DatFix& f) {
-  shoal::dat_fix_t d{};
-  d.utime = f.utime;
-  d.ping_utime = f.ping_utime;
-  d.target_address = f.target_address;
-  d.valid = f.valid;
-  d.range_m = f.range_m;
-  d.azimuth_rad = f.azimuth_rad;
-  d.elevation_rad = f.elevation_rad;
-  return d;
-}
 
 shoal::acoustic_reception_t ToReception(const Reception& r) {
   shoal::acoustic_reception_t m{};
@@ -232,24 +201,21 @@ void AcousticsNode::FeedChannel(const runtime::Window& w) {
            " carries a non-finite pose");
       return;
     }
-    if (p->last_pose_utime != w.t0_utime) channel_->SetPose(p->address, w.t0_utime, ToPose(nav.pose_t0));
+    if (p->last_pose_utime != w.t0_utime) channel_->SetPose(p->address, w.t0_utime, codec::FromWire(nav.pose_t0));
   }
   for (auto& p : peers_) {
     if (!p->nav) continue;
     const shoal::vehicle_nav_t& nav = *p->nav->Get(w.t1_utime);
     for (const shoal::acoustic_message_t& m : nav.tx) {
-      Frame f;
+      Frame f = codec::FromWire(m);
       f.src_address = p->address;  // the scenario's address, whatever the message claims
-      f.dst_address = m.dst_address;
-      f.message_id = m.message_id;
-      f.payload = m.payload;
       channel_->Send(w.t0_utime, std::move(f));  // oversize frames are counted (rejected_oversize)
     }
     if (nav.dat_ping_target >= 0) channel_->Ping(w.t0_utime, p->address, nav.dat_ping_target);
   }
   for (auto& p : peers_) {
     if (!p->nav) continue;
-    channel_->SetPose(p->address, w.t1_utime, ToPose(p->nav->Get(w.t1_utime)->pose_t1));
+    channel_->SetPose(p->address, w.t1_utime, codec::FromWire(p->nav->Get(w.t1_utime)->pose_t1));
     p->last_pose_utime = w.t1_utime;
   }
 }
@@ -278,8 +244,8 @@ void AcousticsNode::PublishDeliveries(const runtime::Window& w, const Deliveries
     if (p->has_modem) {
       auto it = got.find(p->address);
       if (it != got.end()) {
-        for (const ReceivedMessage& m : it->second.messages) d.rx.push_back(ToMessage(m));
-        for (const DatFix& f : it->second.dat_fixes) d.dat.push_back(ToFix(f));
+        for (const ReceivedMessage& m : it->second.messages) d.rx.push_back(codec::ToWire(m));
+        for (const DatFix& f : it->second.dat_fixes) d.dat.push_back(codec::ToWire(f));
       }
     }
     d.n_rx = static_cast<std::int32_t>(d.rx.size());

@@ -13,6 +13,7 @@
 #include <shoal/vehicle_command_t.hpp>
 #include <shoal/vehicle_state_t.hpp>
 
+#include "shoal/codec/acoustic.hpp"
 #include "shoal/viewer/log_reader.hpp"
 
 namespace shoal::viewer {
@@ -114,15 +115,9 @@ void RunBuilder::Add(std::string_view channel, const std::uint8_t* data, std::si
     }
     for (const auto& f : d.dat) {
       DatRecord r;
-      r.utime = f.utime;
-      r.ping_utime = f.ping_utime;
+      static_cast<world::DatFix&>(r) = codec::FromWire(f);
       r.vehicle = d.vehicle;
-      r.target_address = f.target_address;
-      r.valid = f.valid;
-      r.range_m = f.range_m;
-      r.azimuth_rad = f.azimuth_rad;
-      r.elevation_rad = f.elevation_rad;
-      data_.dat.push_back(r);
+      data_.dat.push_back(std::move(r));
     }
     sorted_ = false;
   } else if (channel == "ACOUSTICS.FRAMES") {

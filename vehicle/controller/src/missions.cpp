@@ -68,7 +68,7 @@ class MissionBase : public Mission {
     ModemMessage m;
     m.dst_address = dst;
     m.message_id = ++next_message_id_;
-    m.payload = std::move(payload);
+    m.payload = PayloadBytes(payload);
     return m;
   }
 
@@ -230,7 +230,7 @@ class HotbunkSvMission : public MissionBase {
     }
     for (const ModemMessage& m : c.in.rx) {
       if (m.dst_address != -1 && m.dst_address != c.in.modem_address) continue;
-      const auto rv = ParsePayload(m.payload, "RELIEVE");
+      const auto rv = ParsePayload(PayloadText(m), "RELIEVE");
       if (!rv) continue;
       if (c.cfg.partner_address >= 0 && m.src_address != c.cfg.partner_address) continue;
       out->events.push_back("event=RELIEVE_RECEIVED from=" + std::to_string(m.src_address) +
@@ -431,7 +431,7 @@ class HotbunkRvMission : public MissionBase {
   bool ReadAck(const MissionContext& c) const {
     for (const ModemMessage& m : c.in.rx) {
       if (m.dst_address != -1 && m.dst_address != c.in.modem_address) continue;
-      const auto sv = ParsePayload(m.payload, "ACK");
+      const auto sv = ParsePayload(PayloadText(m), "ACK");
       if (sv && *sv == c.cfg.partner_address) return true;
     }
     return false;

@@ -3,6 +3,8 @@
 #include <shoal/abort_t.hpp>
 #include <shoal/run_end_t.hpp>
 
+#include "shoal/codec/acoustic.hpp"
+
 namespace shoal::controller {
 
 Input ToInput(const shoal::vehicle_state_t& s) {
@@ -28,27 +30,8 @@ Input ToInput(const shoal::vehicle_state_t& s) {
   in.drop_weight_released = s.drop_weight_released;
   in.battery_charge_ah = s.battery_charge_ah;
   in.modem_address = s.modem_address;
-  for (const auto& m : s.rx) {
-    ModemMessage r;
-    r.utime = m.utime;
-    r.src_address = m.src_address;
-    r.dst_address = m.dst_address;
-    r.message_id = m.message_id;
-    r.payload.assign(m.payload.begin(), m.payload.end());
-    r.range_m = m.range_m;
-    in.rx.push_back(std::move(r));
-  }
-  for (const auto& d : s.dat) {
-    DatFix f;
-    f.utime = d.utime;
-    f.ping_utime = d.ping_utime;
-    f.target_address = d.target_address;
-    f.valid = d.valid;
-    f.range_m = d.range_m;
-    f.azimuth_rad = d.azimuth_rad;
-    f.elevation_rad = d.elevation_rad;
-    in.dat.push_back(f);
-  }
+  for (const auto& m : s.rx) in.rx.push_back(codec::FromWire(m));
+  for (const auto& d : s.dat) in.dat.push_back(codec::FromWire(d));
   return in;
 }
 
@@ -65,16 +48,11 @@ shoal::vehicle_command_t ToCommand(const Output& o, const std::string& run_id, c
   c.mass_position_m = o.mass_position_m;
   c.vbs_delta_m3 = o.vbs_volume_m3 - vbs_neutral_m3;
   c.drop_weight = o.drop_weight;
-  for (const auto& m : o.tx) {
-    shoal::acoustic_message_t t{};
-    t.utime = o.utime;
-    t.src_address = -1;  // filled by the vehicle
-    t.dst_address = m.dst_address;
-    t.message_id = m.message_id;
-    t.payload.assign(m.payload.begin(), m.payload.end());
-    t.size = static_cast<std::int32_t>(t.payload.size());
-    t.range_m = 0.0;
-    c.tx.push_back(std::move(t));
+  for (ModemMessage m : o.tx) {
+    m.utime = o.utime;
+    m.src_address = -1;  // filled by the vehicle
+    m.range_m = 0.0;
+    c.tx.push_back(codec::ToWire(m));
   }
   c.n_tx = static_cast<std::int32_t>(c.tx.size());
   c.dat_ping_target = o.dat_ping_target;

@@ -8,6 +8,7 @@
 #include <shoal/tile_request_t.hpp>
 #include <shoal/tile_t.hpp>
 
+#include "shoal/codec/acoustic.hpp"
 #include "shoal/tiles/tile_wire.hpp"
 #include "shoal/vehicle/model_loader.hpp"
 #include "shoal/world/random.hpp"
@@ -30,6 +31,17 @@ constexpr const char* kTileRequestChannel = tiles::kRequestChannel;
 bool TilesFromServer(const runtime::Scenario& s, bool option) { return option || s.world.tiles_from_server; }
 
 world::TileChunk ChunkFromWire(const shoal::tile_t& m) { return tiles::FromWire(m); }
+
+// COMMAND as the command check reads it (command_check.hpp): the one place
+// the vehicle takes a vehicle_command_t apart.
+CommandRequest RequestOf(const shoal::vehicle_command_t& cmd) {
+  CommandRequest req;
+  req.value = {cmd.prop_omega_radps, cmd.rudder_rad, cmd.elevator_rad, cmd.mass_position_m, cmd.vbs_delta_m3};
+  req.drop_weight = cmd.drop_weight;
+  req.dat_ping_target = cmd.dat_ping_target;
+  for (const auto& f : cmd.tx) req.tx_dst_address.push_back(f.dst_address);
+  return req;
+}
 
 InitialState Initial(const VehicleSpec& s) {
   InitialState i;
@@ -320,12 +332,7 @@ bool VehicleNode::StageCommand() {
   // DropBefore frees the inbox entry `c` points at: read the copy from here on.
   commands_.DropBefore(window_.t0_utime + 1);
   const shoal::vehicle_command_t& cmd = command_msg_;
-  CommandRequest req;
-  req.value = {cmd.prop_omega_radps, cmd.rudder_rad, cmd.elevator_rad, cmd.mass_position_m, cmd.vbs_delta_m3};
-  req.drop_weight = cmd.drop_weight;
-  req.dat_ping_target = cmd.dat_ping_target;
-  for (const auto& f : cmd.tx) req.tx_dst_address.push_back(f.dst_address);
-  const CommandVerdict verdict = CheckCommand(params_, req);
+  const CommandVerdict verdict = CheckCommand(params_, RequestOf(cmd));
   const std::string controller = cmd.sender.empty() ? spec_.name + ".controller" : cmd.sender;
   if (!verdict.error.empty()) {
     char when[64];
@@ -532,15 +539,11 @@ void VehicleNode::FinishWindow() {
 
 shoal::vehicle_pose_t VehicleNode::Pose(std::int64_t utime) const {
   const TruthState t = sim_.truth();
-  shoal::vehicle_pose_t p{};
-  p.utime = utime;
-  const Eigen::Vector3d v_ned = t.r_ned_from_body * t.v_body_mps;
-  for (int i = 0; i < 3; ++i) {
-    p.p_ned_m[i] = t.p_ned_m[i];
-    p.rpy_rad[i] = t.rpy_rad[i];
-    p.v_ned_mps[i] = v_ned[i];
-  }
-  return p;
+  world::Pose p;
+  p.p_ned_m = t.p_ned_m;
+  p.rpy_rad = t.rpy_rad;
+  p.v_ned_mps = t.r_ned_from_body * t.v_body_mps;
+  return codec::ToWire(utime, p);
 }
 
 std::uint64_t VehicleNode::StateHash() const {

@@ -56,16 +56,14 @@
 
 #include "shoal/acoustics/params.hpp"
 #include "shoal/acoustics/trajectory.hpp"
+#include "shoal/world/modem.hpp"
 
 namespace shoal::acoustics {
 
-// A frame a controller asks its modem to send.
-struct Frame {
-  std::int32_t src_address{0};
-  std::int32_t dst_address{kBroadcastAddress};  // -1 = broadcast
-  std::int64_t message_id{0};                   // sender-unique id
-  std::vector<std::uint8_t> payload;
-};
+// A frame a controller asks its modem to send (acoustic_message_t as sent):
+// the channel reads src_address, dst_address (-1 = broadcast), message_id and
+// payload; utime and range_m are not used (the request's tick is Send's).
+using Frame = world::ModemMessage;
 
 enum class SendStatus {
   kAccepted,
@@ -73,30 +71,22 @@ enum class SendStatus {
   kRejectedUnknownSource,  // no modem with that address
 };
 
-struct ReceivedMessage {
+// A decoded frame: what the receiver gets (world::ModemMessage, the
+// acoustic_message_t it is delivered as: utime = ceil(arrival_s) in us, <= the
+// collecting tick; range_m = path length from the transmitter at send to the
+// receiver at the leading edge), and how it got there.
+struct ReceivedMessage : world::ModemMessage {
   std::int32_t rx_address{0};
-  std::int32_t src_address{0};
-  std::int32_t dst_address{0};
-  std::int64_t message_id{0};
-  std::vector<std::uint8_t> payload;
   std::int64_t send_utime{0};     // the request's tick, us
   double tx_start_s{0.0};         // when the modem began transmitting (after any queueing), s
   double arrival_s{0.0};          // exact full-arrival time, s
-  std::int64_t arrival_utime{0};  // ceil(arrival_s) in us, <= the collecting tick
-  double range_m{0.0};            // path length: receiver at leading edge to transmitter at send, m
   double snr_db{0.0};
 };
 
-struct DatFix {
-  std::int32_t requester_address{0};
-  std::int32_t target_address{0};
-  std::int64_t ping_utime{0};     // the Ping() request tick, us
-  std::int64_t utime{0};          // reply fully arrived (valid) or timeout, us
-  bool valid{false};
-  double range_m{0.0};            // two-way range, noisy and quantized, m
-  double azimuth_rad{0.0};        // body FRD, + starboard, (-pi, pi]
-  double elevation_rad{0.0};      // body FRD, + down, [-pi/2, pi/2]
-};
+// A DAT result at its requester (dat_fix_t): the reply fully arrived (valid)
+// or the timeout, us; the range noisy and quantized, azimuth in (-pi, pi],
+// elevation in [-pi/2, pi/2], body FRD. The requester is the Deliveries key.
+using DatFix = world::DatFix;
 
 // What became of one frame at one receiver (or of a request refused at its
 // sender), for logs and viewers: Channel::TakeReceptions(). The order of the

@@ -20,16 +20,13 @@
 #include <optional>
 
 #include "shoal/acoustics/params.hpp"
+#include "shoal/world/pose.hpp"
 
 namespace shoal::acoustics {
 
-// What the node feeds every tick for every vehicle.
-struct Pose {
-  Eigen::Vector3d p_ned_m{Eigen::Vector3d::Zero()};    // position, local NED, m
-  Eigen::Vector3d rpy_rad{Eigen::Vector3d::Zero()};    // roll, pitch, yaw (ZYX), rad
-  Eigen::Vector3d v_ned_mps{Eigen::Vector3d::Zero()};  // velocity, NED, m/s (informative: timing uses
-                                                       // the interpolated positions)
-};
+// What the node feeds every tick for every vehicle (vehicle_pose_t; the
+// velocity is informative: timing uses the interpolated positions).
+using Pose = world::Pose;
 
 // Body (FRD) -> NED rotation for roll-pitch-yaw ZYX: R = Rz(yaw) Ry(pitch) Rx(roll).
 Eigen::Quaterniond BodyToNed(const Eigen::Vector3d& rpy_rad);

@@ -21,6 +21,8 @@
 
 #include <shoal/acoustic_stats_t.hpp>
 
+#include "shoal/world/modem.hpp"
+
 namespace shoal::viewer {
 
 // One STATE of one vehicle: ground truth (world NED at the scenario origin,
@@ -76,14 +78,11 @@ struct FrameRecord {
   double range_m{0};
 };
 
-struct DatRecord {
-  std::int64_t utime{0};               // reply arrived (valid) or timed out, us
-  std::int64_t ping_utime{0};
+// One DAT fix (dat_fix_t, world::DatFix: requester body FRD, + starboard,
+// + down), with the vehicles named.
+struct DatRecord : world::DatFix {
   std::string vehicle;                 // the requester
-  std::int32_t target_address{0};
-  std::string target;                  // its vehicle ("" = unknown)
-  bool valid{false};
-  double range_m{0}, azimuth_rad{0}, elevation_rad{0};  // requester body FRD, + starboard, + down
+  std::string target;                  // its target's vehicle ("" = unknown)
 };
 
 // The recorder's wall clock when window k was first granted.

@@ -3,7 +3,9 @@
 // LCM messages shoal::vehicle_state_t (STATE) and shoal::vehicle_command_t
 // (COMMAND) field for field, minus the protocol bookkeeping (run_id, seq,
 // sender) and minus the ground truth, which a controller must never see.
-// node.hpp copies to and from LCM; nothing else in the core knows LCM.
+// node.hpp copies to and from LCM; nothing else in the core knows LCM. The
+// modem frames and DAT fixes are the structs every side shares
+// (world/modem.hpp, world/pose.hpp), converted by their one codec (shoal/codec/).
 //
 // Frames and units as on the wire: world NED, body FRD, angles rad, roll-
 // pitch-yaw ZYX, sim time in integer microseconds (utime).
@@ -13,32 +15,23 @@
 #include <string>
 #include <vector>
 
+#include "shoal/world/modem.hpp"
+
 namespace shoal::controller {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kDegToRad = kPi / 180.0;
 
-// One modem frame (acoustic_message_t).
-struct ModemMessage {
-  std::int64_t utime{0};        // receive: sim time fully arrived, us; send: ignored (the vehicle stamps it)
-  std::int32_t src_address{-1}; // sender's modem address (receive only)
-  std::int32_t dst_address{-1}; // receiver's modem address; -1 = broadcast
-  std::int64_t message_id{0};   // sender-unique id
-  std::string payload;          // bytes (Shoal's own missions use ASCII, see behaviours.hpp)
-  double range_m{0.0};          // receive only: range at arrival, m
-};
+// One modem frame (acoustic_message_t). On send the controller fills
+// dst_address, message_id and payload; the vehicle stamps utime and
+// src_address. Shoal's own missions use ASCII payloads (behaviours.hpp).
+using ModemMessage = world::ModemMessage;
+inline std::string PayloadText(const ModemMessage& m) { return std::string(m.payload.begin(), m.payload.end()); }
+inline std::vector<std::uint8_t> PayloadBytes(const std::string& text) { return {text.begin(), text.end()}; }
 
 // One DAT ping result (dat_fix_t), in the requester's body frame at arrival.
-struct DatFix {
-  std::int64_t utime{0};         // reply fully arrived, us
-  std::int64_t ping_utime{0};    // ping sent, us
-  std::int32_t target_address{-1};
-  bool valid{false};             // false: timeout / no reply (the rest undefined)
-  double range_m{0.0};           // slant range, m
-  double azimuth_rad{0.0};       // + starboard
-  double elevation_rad{0.0};     // + down
-};
+using DatFix = world::DatFix;
 
 // What the vehicle's own sensors report at a window start (vehicle_state_t).
 struct Input {
