@@ -13,8 +13,12 @@
 #include <fstream>
 #include <sstream>
 
+#include <shoal/grant_t.hpp>
+
 #include "../common/error_of.hpp"
+#include "shoal/launcher/recorder.hpp"
 #include "shoal/launcher/run_steps.hpp"
+#include "shoal/runtime/bus.hpp"
 #include "shoal/runtime/scenario.hpp"
 
 namespace shoal::launcher {
@@ -110,6 +114,54 @@ RunResult RunEmbedded(const std::string& dir, std::uint64_t seed) {
   o.seed_given = true;
   o.seed = seed;
   return Run(SyncPair(), o, "");
+}
+
+// The record step: opened on the drive's bus, tapped, closed into the outcome.
+TEST(Recording, RecordsTheBusTapsItAndClosesWithItsCountsInTheOutcome) {
+  const std::string dir = TempRunDir("recording");
+  fs::create_directories(dir);
+  RunOptions o;
+  o.embedded = true;
+  o.run_id = "rec-1";
+  std::vector<std::string> tapped;
+  o.tap = [&](const std::string& channel, const std::uint8_t*, std::size_t) { tapped.push_back(channel); };
+  const RunPlan plan = MakePlan(SyncPair(), o, "", dir);
+  shoal::grant_t g{};
+  g.run_id = "rec-1";
+  g.t0_utime = 200'000;
+  RunOutcome out;
+  {
+    runtime::Bus bus(plan.ctx.bus);
+    Recording rec(o, plan);
+    ASSERT_NE(rec.OpenOn(bus), nullptr);
+    bus.Publish("SHOAL_GRANT", g);
+    bus.Publish("SHOAL_GRANT", g);
+    while (bus.HandleOnce(0) > 0) {
+    }
+    EXPECT_EQ(out.recorder_events, 0);  // counted at Close, not before
+    rec.Close(&out);
+  }
+  EXPECT_EQ(out.recorder_events, 2);
+  EXPECT_EQ(out.recorder_rejected, 0);
+  EXPECT_EQ(tapped, (std::vector<std::string>{"SHOAL_GRANT", "SHOAL_GRANT"}));
+  // Closed: the whole log is in the file (LCM's event header is 28 bytes).
+  const auto event_bytes = 28 + std::string("SHOAL_GRANT").size() + static_cast<std::size_t>(g.getEncodedSize());
+  EXPECT_EQ(fs::file_size(plan.log_path), 2 * event_bytes);
+  fs::remove_all(dir);
+}
+
+TEST(Recording, WithoutALogNothingIsOpenedAndNothingCounted) {
+  RunOptions o;
+  o.embedded = true;
+  o.log = false;
+  const RunPlan plan = MakePlan(SyncPair(), o, "", "/nonexistent-dir");
+  runtime::Bus bus(plan.ctx.bus);
+  Recording rec(o, plan);
+  EXPECT_EQ(rec.OpenOn(bus), nullptr);
+  RunOutcome out;
+  rec.Close(&out);
+  EXPECT_EQ(out.recorder_events, 0);
+  EXPECT_FALSE(fs::exists("/nonexistent-dir/log.lcm"));
 }
 
 TEST(Run, AnEmbeddedRunWritesItsFilesAndDependsOnlyOnScenarioAndSeed) {

@@ -77,12 +77,11 @@ int EmbeddedThreads(const RunOptions& opt, const Plan& plan) {
 // window on a WorkPool of every thread (runtime/work_pool.hpp). External
 // controllers are bridged to udpm (external_controllers.hpp); the bridge
 // and the controllers' wait are polled between the queue's messages.
-Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
+Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan,
+                      Recording* recording) {
   Outcome out;
   runtime::Bus bus(plan.ctx.bus);
-  std::unique_ptr<Recorder> recorder;
-  if (opt.log) recorder = std::make_unique<Recorder>(bus, plan.log_path);
-  if (recorder && opt.tap) recorder->SetTap(opt.tap);  // shoal run --view
+  recording->OpenOn(bus);  // first: it hears every message the nodes publish
   orchestrator::Orchestrator orch(bus, plan.op);
   std::vector<std::unique_ptr<EmbeddedNode>> nodes;
   for (const auto& n : plan.specs) {
@@ -163,10 +162,6 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
   }
   out.signal = SignalGuard::caught();
   out.orchestrator_json = orchestrator::OrchestratorJson(orch);
-  if (recorder) {
-    recorder->Flush();
-    out.recorder_events = recorder->events();
-  }
   return out;
 }
 
@@ -223,13 +218,12 @@ shoal::abort_t LauncherAbort(const Plan& plan, const std::string& culprit, const
   return a;
 }
 
-Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
+Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan,
+                         Recording* recording) {
   Outcome out;
   const std::string& dir = plan.ctx.out_dir;
   const std::string report = dir + "/orchestrator.json";
-  std::unique_ptr<WireRecorder> recorder;
-  if (opt.log) recorder = std::make_unique<WireRecorder>(plan.ctx.bus, plan.log_path);
-  if (recorder && opt.tap) recorder->SetTap(opt.tap);  // shoal run --view
+  WireRecorder* const recorder = recording->OpenOnWire();
   // The acoustic statistics stamped at the run's end feed the summary, and
   // no participant needs them, so no one re-requests a lost copy: the
   // launcher does, while the acoustics node lingers after RUN_END.
@@ -347,12 +341,7 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
     if (all) break;
   }
   for (auto& c : children) c.Stop(500);
-  if (recorder) {
-    drain(20);
-    recorder->Flush();
-    out.recorder_events = recorder->events();
-    out.recorder_rejected = recorder->rejected();
-  }
+  if (recorder) drain(20);  // the last datagrams; the record step (Recording::Close) flushes the log
 
   std::ifstream in(report);
   std::stringstream ss;
@@ -380,10 +369,11 @@ Outcome DriveDistributed(const runtime::Scenario& scenario, const RunOptions& op
   return out;
 }
 
-// ---- drive: the run itself, embedded or distributed (each records its log) ----
+// ---- drive: the run itself, embedded or distributed, recorded on what it hears ----
 
-Outcome Drive(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan) {
-  return opt.embedded ? DriveEmbedded(scenario, opt, plan) : DriveDistributed(scenario, opt, plan);
+Outcome Drive(const runtime::Scenario& scenario, const RunOptions& opt, const Plan& plan, Recording* recording) {
+  return opt.embedded ? DriveEmbedded(scenario, opt, plan, recording)
+                      : DriveDistributed(scenario, opt, plan, recording);
 }
 
 }  // namespace
@@ -399,7 +389,7 @@ std::string NoMulticastHelp(const std::string& why) {
          "in one process with `shoal run SCENARIO --embedded`.\n";
 }
 
-// plan -> start -> drive (with the recorder) -> summarise (run_steps.hpp).
+// plan -> start -> drive (with the recording) -> record/close -> summarise (run_steps.hpp).
 RunResult Run(const runtime::Scenario& scenario_in, const RunOptions& opt, const std::string& bin_dir) {
   const runtime::Scenario scenario = WithCommandLine(scenario_in, opt);
   RunResult res;
@@ -411,7 +401,9 @@ RunResult Run(const runtime::Scenario& scenario_in, const RunOptions& opt, const
 
   SignalGuard signals;  // SIGINT, SIGTERM, SIGHUP end the run cleanly from here on
   const auto t_start = WallClock::now();
-  const Outcome out = Drive(scenario, opt, plan);
+  Recording recording(opt, plan);
+  Outcome out = Drive(scenario, opt, plan, &recording);
+  recording.Close(&out);
   if (!opt.quiet) std::fprintf(stderr, "\n");
   const double wall_s = std::chrono::duration<double>(WallClock::now() - t_start).count();
   Summarise(scenario, opt, plan, out, wall_s, &res);

@@ -12,6 +12,8 @@
 #include "shoal/launcher/external_controllers.hpp"
 #include "shoal/launcher/placement.hpp"
 #include "shoal/launcher/preflight.hpp"
+#include "shoal/launcher/recorder.hpp"
+#include "shoal/launcher/wire_recorder.hpp"
 #include "shoal/runtime/run_files.hpp"
 #include "shoal/runtime/bus.hpp"
 
@@ -197,6 +199,35 @@ bool StartRun(const runtime::Scenario& scenario, const RunOptions& opt, RunPlan*
   fs::copy_file(scenario.file, res->out_dir + "/scenario.yaml", fs::copy_options::overwrite_existing, ec);
   Announce(opt, *plan, bridged, res->out_dir);
   return true;
+}
+
+// ---- record ----------------------------------------------------------------
+
+Recording::Recording(const RunOptions& opt, const RunPlan& plan) : opt_(opt), plan_(plan) {}
+Recording::~Recording() = default;
+
+template <class R>
+R* Recording::Opened(std::unique_ptr<R> r) {
+  if (opt_.tap) r->SetTap(opt_.tap);  // shoal run --view
+  R* raw = r.get();
+  recorder_ = std::move(r);
+  return raw;
+}
+
+Recorder* Recording::OpenOn(runtime::Bus& bus) {
+  return opt_.log ? Opened(std::make_unique<Recorder>(bus, plan_.log_path)) : nullptr;
+}
+
+WireRecorder* Recording::OpenOnWire() {
+  return opt_.log ? Opened(std::make_unique<WireRecorder>(plan_.ctx.bus, plan_.log_path)) : nullptr;
+}
+
+void Recording::Close(RunOutcome* out) {
+  if (!recorder_) return;
+  recorder_->Flush();
+  out->recorder_events = recorder_->events();
+  out->recorder_rejected = recorder_->rejected();
+  recorder_.reset();  // the file closed (and a wire recorder's sockets) before the summary reads it
 }
 
 // ---- summarise -------------------------------------------------------------

@@ -41,14 +41,32 @@ class LogWriter {
   long events_{0};
 };
 
-class Recorder {
+// What the run's record step (run_steps.hpp, Recording) needs of a recorder,
+// whichever way it hears the traffic: the --view tap, and at the run's end the
+// flush and the counts. Called a few times per run, never per message: each
+// recorder writes events on its own path (the embedded Recorder from its bus
+// subscription, the WireRecorder from Drain), with no virtual call.
+class RunRecorder {
+ public:
+  virtual ~RunRecorder() = default;
+  virtual void SetTap(RecorderTap tap) = 0;  // called with every event written
+  // Writes what is buffered (whole events) to the file; throws
+  // std::runtime_error when the file cannot take it.
+  virtual void Flush() = 0;
+  virtual long events() const = 0;    // events written
+  virtual long rejected() const = 0;  // datagrams dropped as malformed (none on a bus)
+};
+
+// Embedded runs: every message of the in-process bus, from a raw
+// subscription on each of its ports.
+class Recorder final : public RunRecorder {
  public:
   Recorder(runtime::Bus& bus, const std::string& path);
-  void SetTap(RecorderTap tap) { tap_ = std::move(tap); }
-  long events() const { return log_.events(); }
+  void SetTap(RecorderTap tap) override { tap_ = std::move(tap); }
+  long events() const override { return log_.events(); }
+  long rejected() const override { return 0; }
   std::int64_t last_grant_t0_utime() const { return last_grant_t0_; }
-  // Writes what is buffered (whole events) to the file.
-  void Flush();
+  void Flush() override;
 
  private:
   LogWriter log_;

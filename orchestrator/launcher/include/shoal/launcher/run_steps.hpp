@@ -1,11 +1,15 @@
 #pragma once
 // The steps of `shoal run` (launcher::Run, run.hpp): plan -> start -> drive
-// -> summarise. The plan is pure (validation, run id, node specs, the
-// orchestrator's parameters: nothing written, nothing started), so bad input
-// fails before any file or process exists; start takes the port block, checks
-// multicast and creates the run directory; the drive (run.cpp: embedded on
-// one bus with its WorkPool, or distributed) runs the nodes with the
-// recorder writing log.lcm; summarise writes summary.json and the exit code.
+// (with the recording) -> record/close -> summarise. The plan is pure
+// (validation, run id, node specs, the orchestrator's parameters: nothing
+// written, nothing started), so bad input fails before any file or process
+// exists; start takes the port block, checks multicast and creates the run
+// directory; the drive (run.cpp: embedded on one bus with its WorkPool, or
+// distributed) runs the nodes and opens the run's Recording on what it
+// hears (the bus, or the wire), which writes log.lcm as the messages pass;
+// closing the recording flushes the log and puts its counts into the
+// outcome; summarise writes summary.json and the exit code.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,9 +20,14 @@
 #include "shoal/launcher/run.hpp"
 #include "shoal/launcher/summary.hpp"
 #include "shoal/orchestrator/orchestrator.hpp"
+#include "shoal/runtime/bus.hpp"
 #include "shoal/runtime/scenario.hpp"
 
 namespace shoal::launcher {
+
+class RunRecorder;   // recorder.hpp
+class Recorder;
+class WireRecorder;  // wire_recorder.hpp (its socket headers stay out of this one)
 
 // Everything decided before a process starts.
 struct RunPlan {
@@ -59,6 +68,34 @@ RunPlan MakePlan(const runtime::Scenario& scenario, const RunOptions& opt, const
 // (kExitEnvironment).
 bool StartRun(const runtime::Scenario& scenario, const RunOptions& opt, RunPlan* plan, PortBlock* ports,
               RunResult* res);
+
+// ---- record ----
+// The run's log.lcm (RunOptions::log; without it nothing is recorded and
+// Open* return nullptr). The drive opens the recorder that hears its traffic
+// (embedded: a Recorder subscribed to its bus, whose subscription is the
+// per-message path; distributed: a WireRecorder on the port block's sockets,
+// drained by the drive's loop), with the --view tap (RunOptions::tap). Close,
+// after the drive, flushes the log, puts its counts into the outcome and
+// closes the file, before the summary reads it. One recorder per run.
+class Recording {
+ public:
+  Recording(const RunOptions& opt, const RunPlan& plan);
+  ~Recording();
+  Recording(const Recording&) = delete;
+  Recording& operator=(const Recording&) = delete;
+  Recorder* OpenOn(runtime::Bus& bus);
+  WireRecorder* OpenOnWire();
+  // Throws std::runtime_error when the log cannot be written (disk full).
+  void Close(RunOutcome* out);
+
+ private:
+  template <class R>
+  R* Opened(std::unique_ptr<R> r);
+
+  const RunOptions& opt_;
+  const RunPlan& plan_;
+  std::unique_ptr<RunRecorder> recorder_;
+};
 
 // ---- summarise ----
 // summary.json from the log and the outcome, into res (and its exit code).

@@ -28,7 +28,7 @@
 
 namespace shoal::launcher {
 
-class WireRecorder {
+class WireRecorder final : public RunRecorder {
  public:
   WireRecorder(const runtime::BusConfig& bus, const std::string& log_path);
   // No sockets: datagrams come only through Feed (tests, replaying captures).
@@ -42,11 +42,11 @@ class WireRecorder {
   // Reads everything that arrives within timeout_ms (0 = what is queued now).
   // Returns the number of messages written.
   int Drain(int timeout_ms);
-  void Flush();
-  void SetTap(RecorderTap tap) { tap_ = std::move(tap); }  // called with every event written
+  void Flush() override;
+  void SetTap(RecorderTap tap) override { tap_ = std::move(tap); }  // called with every event written
 
-  long events() const { return events_; }
-  long rejected() const { return wire_.stats().rejected(); }
+  long events() const override { return events_; }
+  long rejected() const override { return wire_.stats().rejected(); }
   long foreign() const { return foreign_; }
   const runtime::UdpmWireStats& wire_stats() const { return wire_.stats(); }
   std::size_t pending_bytes() const { return wire_.pending_bytes(); }
