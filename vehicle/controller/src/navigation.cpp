@@ -5,7 +5,7 @@
 
 namespace shoal::controller {
 
-Eigen::Matrix3d NedFromBody(const std::array<double, 3>& rpy_rad) {
+Eigen::Matrix3d NedFromBody(const Eigen::Vector3d& rpy_rad) {
   return (Eigen::AngleAxisd(rpy_rad[2], Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy_rad[1], Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rpy_rad[0], Eigen::Vector3d::UnitX()))
@@ -51,7 +51,7 @@ void DeadReckoning::Update(const Input& in) {
   started_ = true;
 }
 
-Eigen::Vector3d DatTargetNed(const NavEstimate& nav, const std::array<double, 3>& rpy_rad, const DatFix& fix) {
+Eigen::Vector3d DatTargetNed(const NavEstimate& nav, const Eigen::Vector3d& rpy_rad, const DatFix& fix) {
   const double ce = std::cos(fix.elevation_rad);
   const Eigen::Vector3d u_body(ce * std::cos(fix.azimuth_rad), ce * std::sin(fix.azimuth_rad),
                                std::sin(fix.elevation_rad));

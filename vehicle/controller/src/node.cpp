@@ -4,31 +4,14 @@
 #include <shoal/run_end_t.hpp>
 
 #include "shoal/codec/acoustic.hpp"
+#include "shoal/codec/vehicle_state.hpp"
 
 namespace shoal::controller {
 
 Input ToInput(const shoal::vehicle_state_t& s) {
   Input in;
-  in.utime = s.utime;
+  codec::SensorsFromWire(s, &in);
   in.window_us = s.window_us;
-  in.depth_m = s.depth_m;
-  for (int i = 0; i < 3; ++i) {
-    in.rpy_rad[i] = s.rpy_rad[i];
-    in.w_body_radps[i] = s.w_body_radps[i];
-    in.dvl_v_body_mps[i] = s.dvl_v_body_mps[i];
-  }
-  in.dvl_bottom_lock = s.dvl_bottom_lock;
-  in.altitude_m = s.altitude_m;
-  in.gps_valid = s.gps_valid;
-  in.gps_lat_deg = s.gps_lat_deg;
-  in.gps_lon_deg = s.gps_lon_deg;
-  in.prop_omega_radps = s.prop_omega_radps;
-  in.rudder_rad = s.rudder_rad;
-  in.elevator_rad = s.elevator_rad;
-  in.mass_position_m = s.mass_position_m;
-  in.vbs_volume_m3 = s.vbs_volume_m3;
-  in.drop_weight_released = s.drop_weight_released;
-  in.battery_charge_ah = s.battery_charge_ah;
   in.modem_address = s.modem_address;
   for (const auto& m : s.rx) in.rx.push_back(codec::FromWire(m));
   for (const auto& d : s.dat) in.dat.push_back(codec::FromWire(d));

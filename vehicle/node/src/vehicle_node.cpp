@@ -9,6 +9,7 @@
 #include <shoal/tile_t.hpp>
 
 #include "shoal/codec/acoustic.hpp"
+#include "shoal/codec/vehicle_state.hpp"
 #include "shoal/tiles/tile_wire.hpp"
 #include "shoal/vehicle/model_loader.hpp"
 #include "shoal/world/random.hpp"
@@ -259,35 +260,10 @@ void VehicleNode::BuildState(std::int64_t utime, const WaterSample& water, shoal
   const SensorReadings& r = sensors_.Update(utime, truth, sim_.actuators(), sim_.battery(), water, seabed_);
   shoal::vehicle_state_t& m = *out;
   m = shoal::vehicle_state_t{};
-  m.utime = utime;
+  codec::SensorsToWire(r, &m);  // r.utime = utime
   m.run_id = opt_.run_id;
   m.vehicle = spec_.name;
-  m.depth_m = r.depth_m;
-  for (int i = 0; i < 3; ++i) {
-    m.rpy_rad[i] = r.rpy_rad[i];
-    m.w_body_radps[i] = r.w_body_radps[i];
-    m.a_body_mps2[i] = r.a_body_mps2[i];
-    m.dvl_v_body_mps[i] = r.dvl_v_body_mps[i];
-    m.current_ned_mps[i] = r.current_ned_mps[i];
-  }
-  m.dvl_bottom_lock = r.dvl_bottom_lock;
-  m.altitude_m = r.altitude_m;
-  m.gps_valid = r.gps_valid;
-  m.gps_lat_deg = r.gps_lat_deg;
-  m.gps_lon_deg = r.gps_lon_deg;
-  m.prop_omega_radps = r.prop_omega_radps;
-  m.rudder_rad = r.rudder_rad;
-  m.elevator_rad = r.elevator_rad;
-  m.mass_position_m = r.mass_position_m;
-  m.vbs_volume_m3 = r.vbs_volume_m3;
   m.vbs_neutral_m3 = params_.vbs.neutral_volume_m3;
-  m.drop_weight_released = r.drop_weight_released;
-  m.battery_charge_ah = r.battery_charge_ah;
-  m.battery_voltage_v = r.battery_voltage_v;
-  m.temperature_degc = r.temperature_degc;
-  m.salinity_psu = r.salinity_psu;
-  m.chlorophyll_ugpl = r.chlorophyll_ugpl;
-  m.seabed_depth_m = r.seabed_depth_m;
   m.modem_address = spec_.modem_address;
   auto& t = m.truth;
   t.utime = truth.utime;

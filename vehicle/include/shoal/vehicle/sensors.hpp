@@ -38,6 +38,7 @@
 #include "shoal/vehicle/vehicle_sim.hpp"
 #include "shoal/world/geodesy.hpp"
 #include "shoal/world/random.hpp"
+#include "shoal/world/sensor_readings.hpp"
 
 namespace shoal::world {
 class Seabed;
@@ -47,34 +48,9 @@ namespace shoal::vehicle {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Field for field the sensor part of lcmtypes/vehicle_state_t.lcm (same
-// names, units and frames); the node copies it into the message.
-struct SensorReadings {
-  std::int64_t utime{0};                                  // us
-  double depth_m{0.0};                                    // + down
-  Eigen::Vector3d rpy_rad{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d w_body_radps{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d a_body_mps2{Eigen::Vector3d::Zero()};   // specific force
-  bool dvl_bottom_lock{false};
-  Eigen::Vector3d dvl_v_body_mps{Eigen::Vector3d::Zero()};
-  double altitude_m{kNaN};                                // only with bottom lock
-  bool gps_valid{false};
-  double gps_lat_deg{kNaN};
-  double gps_lon_deg{kNaN};
-  double prop_omega_radps{0.0};
-  double rudder_rad{0.0};
-  double elevator_rad{0.0};
-  double mass_position_m{0.0};
-  double vbs_volume_m3{0.0};
-  bool drop_weight_released{false};
-  double battery_charge_ah{0.0};
-  double battery_voltage_v{0.0};
-  double temperature_degc{kNaN};
-  double salinity_psu{kNaN};
-  double chlorophyll_ugpl{kNaN};
-  Eigen::Vector3d current_ned_mps{Eigen::Vector3d::Zero()};
-  double seabed_depth_m{kNaN};
-};
+// The readings, field for field the sensor part of vehicle_state_t: the
+// struct the controller reads too (world/sensor_readings.hpp).
+using SensorReadings = world::SensorReadings;
 
 struct DvlReading {
   bool bottom_lock{false};

@@ -21,7 +21,7 @@
 
 namespace shoal::controller {
 
-Eigen::Matrix3d NedFromBody(const std::array<double, 3>& rpy_rad);
+Eigen::Matrix3d NedFromBody(const Eigen::Vector3d& rpy_rad);
 
 struct NavEstimate {
   Eigen::Vector2d p_ne_m{Eigen::Vector2d::Zero()};   // north, east at the origin's tangent plane, m
@@ -56,6 +56,6 @@ class DeadReckoning {
 };
 
 // Target position (NED, m) from a valid DAT fix taken at the estimate `nav`.
-Eigen::Vector3d DatTargetNed(const NavEstimate& nav, const std::array<double, 3>& rpy_rad, const DatFix& fix);
+Eigen::Vector3d DatTargetNed(const NavEstimate& nav, const Eigen::Vector3d& rpy_rad, const DatFix& fix);
 
 }  // namespace shoal::controller

@@ -4,18 +4,19 @@
 // (COMMAND) field for field, minus the protocol bookkeeping (run_id, seq,
 // sender) and minus the ground truth, which a controller must never see.
 // node.hpp copies to and from LCM; nothing else in the core knows LCM. The
-// modem frames and DAT fixes are the structs every side shares
-// (world/modem.hpp, world/pose.hpp), converted by their one codec (shoal/codec/).
+// sensor readings, modem frames and DAT fixes are the structs every side
+// shares (world/sensor_readings.hpp, world/modem.hpp), converted by their one
+// codec (shoal/codec/).
 //
 // Frames and units as on the wire: world NED, body FRD, angles rad, roll-
 // pitch-yaw ZYX, sim time in integer microseconds (utime).
-#include <array>
 #include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "shoal/world/modem.hpp"
+#include "shoal/world/sensor_readings.hpp"
 
 namespace shoal::controller {
 
@@ -33,26 +34,11 @@ inline std::vector<std::uint8_t> PayloadBytes(const std::string& text) { return 
 // One DAT ping result (dat_fix_t), in the requester's body frame at arrival.
 using DatFix = world::DatFix;
 
-// What the vehicle's own sensors report at a window start (vehicle_state_t).
-struct Input {
-  std::int64_t utime{0};         // sim time, us: the controller's only clock
+// What the vehicle's own sensors report at a window start (vehicle_state_t):
+// the readings the vehicle's sensor suite produced (utime, the controller's
+// only clock, among them), and the window and the acoustic inbox.
+struct Input : world::SensorReadings {
   std::int64_t window_us{0};     // length of the window this STATE opens, us
-  double depth_m{0.0};           // pressure depth, + down
-  std::array<double, 3> rpy_rad{};        // AHRS roll, pitch, yaw (ZYX)
-  std::array<double, 3> w_body_radps{};   // AHRS angular rate, FRD
-  bool dvl_bottom_lock{false};
-  std::array<double, 3> dvl_v_body_mps{}; // over ground (bottom lock) or through water, FRD
-  double altitude_m{kNaN};
-  bool gps_valid{false};
-  double gps_lat_deg{0.0};
-  double gps_lon_deg{0.0};
-  double prop_omega_radps{0.0};  // actuator feedback
-  double rudder_rad{0.0};
-  double elevator_rad{0.0};
-  double mass_position_m{0.0};
-  double vbs_volume_m3{kNaN};
-  bool drop_weight_released{false};
-  double battery_charge_ah{kNaN};
   std::int32_t modem_address{-1};  // this vehicle's modem address
   std::vector<ModemMessage> rx;    // modem frames that arrived by utime
   std::vector<DatFix> dat;         // DAT results that arrived by utime
