@@ -8,6 +8,8 @@
 #include <shoal/tile_request_t.hpp>
 #include <shoal/tile_t.hpp>
 
+#include "shoal/codec/acoustic.hpp"
+#include "shoal/codec/vehicle_state.hpp"
 #include "shoal/tiles/tile_wire.hpp"
 #include "shoal/vehicle/model_loader.hpp"
 #include "shoal/world/random.hpp"
@@ -30,6 +32,17 @@ constexpr const char* kTileRequestChannel = tiles::kRequestChannel;
 bool TilesFromServer(const runtime::Scenario& s, bool option) { return option || s.world.tiles_from_server; }
 
 world::TileChunk ChunkFromWire(const shoal::tile_t& m) { return tiles::FromWire(m); }
+
+// COMMAND as the command check reads it (command_check.hpp): the one place
+// the vehicle takes a vehicle_command_t apart.
+CommandRequest RequestOf(const shoal::vehicle_command_t& cmd) {
+  CommandRequest req;
+  req.value = {cmd.prop_omega_radps, cmd.rudder_rad, cmd.elevator_rad, cmd.mass_position_m, cmd.vbs_delta_m3};
+  req.drop_weight = cmd.drop_weight;
+  req.dat_ping_target = cmd.dat_ping_target;
+  for (const auto& f : cmd.tx) req.tx_dst_address.push_back(f.dst_address);
+  return req;
+}
 
 InitialState Initial(const VehicleSpec& s) {
   InitialState i;
@@ -247,35 +260,10 @@ void VehicleNode::BuildState(std::int64_t utime, const WaterSample& water, shoal
   const SensorReadings& r = sensors_.Update(utime, truth, sim_.actuators(), sim_.battery(), water, seabed_);
   shoal::vehicle_state_t& m = *out;
   m = shoal::vehicle_state_t{};
-  m.utime = utime;
+  codec::SensorsToWire(r, &m);  // r.utime = utime
   m.run_id = opt_.run_id;
   m.vehicle = spec_.name;
-  m.depth_m = r.depth_m;
-  for (int i = 0; i < 3; ++i) {
-    m.rpy_rad[i] = r.rpy_rad[i];
-    m.w_body_radps[i] = r.w_body_radps[i];
-    m.a_body_mps2[i] = r.a_body_mps2[i];
-    m.dvl_v_body_mps[i] = r.dvl_v_body_mps[i];
-    m.current_ned_mps[i] = r.current_ned_mps[i];
-  }
-  m.dvl_bottom_lock = r.dvl_bottom_lock;
-  m.altitude_m = r.altitude_m;
-  m.gps_valid = r.gps_valid;
-  m.gps_lat_deg = r.gps_lat_deg;
-  m.gps_lon_deg = r.gps_lon_deg;
-  m.prop_omega_radps = r.prop_omega_radps;
-  m.rudder_rad = r.rudder_rad;
-  m.elevator_rad = r.elevator_rad;
-  m.mass_position_m = r.mass_position_m;
-  m.vbs_volume_m3 = r.vbs_volume_m3;
   m.vbs_neutral_m3 = params_.vbs.neutral_volume_m3;
-  m.drop_weight_released = r.drop_weight_released;
-  m.battery_charge_ah = r.battery_charge_ah;
-  m.battery_voltage_v = r.battery_voltage_v;
-  m.temperature_degc = r.temperature_degc;
-  m.salinity_psu = r.salinity_psu;
-  m.chlorophyll_ugpl = r.chlorophyll_ugpl;
-  m.seabed_depth_m = r.seabed_depth_m;
   m.modem_address = spec_.modem_address;
   auto& t = m.truth;
   t.utime = truth.utime;
@@ -320,12 +308,7 @@ bool VehicleNode::StageCommand() {
   // DropBefore frees the inbox entry `c` points at: read the copy from here on.
   commands_.DropBefore(window_.t0_utime + 1);
   const shoal::vehicle_command_t& cmd = command_msg_;
-  CommandRequest req;
-  req.value = {cmd.prop_omega_radps, cmd.rudder_rad, cmd.elevator_rad, cmd.mass_position_m, cmd.vbs_delta_m3};
-  req.drop_weight = cmd.drop_weight;
-  req.dat_ping_target = cmd.dat_ping_target;
-  for (const auto& f : cmd.tx) req.tx_dst_address.push_back(f.dst_address);
-  const CommandVerdict verdict = CheckCommand(params_, req);
+  const CommandVerdict verdict = CheckCommand(params_, RequestOf(cmd));
   const std::string controller = cmd.sender.empty() ? spec_.name + ".controller" : cmd.sender;
   if (!verdict.error.empty()) {
     char when[64];
@@ -532,15 +515,11 @@ void VehicleNode::FinishWindow() {
 
 shoal::vehicle_pose_t VehicleNode::Pose(std::int64_t utime) const {
   const TruthState t = sim_.truth();
-  shoal::vehicle_pose_t p{};
-  p.utime = utime;
-  const Eigen::Vector3d v_ned = t.r_ned_from_body * t.v_body_mps;
-  for (int i = 0; i < 3; ++i) {
-    p.p_ned_m[i] = t.p_ned_m[i];
-    p.rpy_rad[i] = t.rpy_rad[i];
-    p.v_ned_mps[i] = v_ned[i];
-  }
-  return p;
+  world::Pose p;
+  p.p_ned_m = t.p_ned_m;
+  p.rpy_rad = t.rpy_rad;
+  p.v_ned_mps = t.r_ned_from_body * t.v_body_mps;
+  return codec::ToWire(utime, p);
 }
 
 std::uint64_t VehicleNode::StateHash() const {
