@@ -292,7 +292,10 @@ void Bus::EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> by
   if (route.handlers.empty()) return;
   const int depth = direct_dispatching_ && !after_queued ? direct_depth_ + 1 : 0;
   const bool first = direct_dispatching_ && !after_queued && depth <= kMaxDepthFirst;
-  (first ? direct_staged_.emplace_back() : direct_queue_.emplace_back()) = {&route, std::move(bytes), depth};
+  DirectMsg& m = first ? direct_staged_.emplace_back() : direct_queue_.emplace_back();
+  m.route = &route;
+  m.bytes = std::move(bytes);
+  m.depth = depth;
 }
 
 int Bus::HandleOnce(int timeout_ms) {
@@ -326,17 +329,20 @@ int Bus::HandleUntil(WallClock::time_point deadline) {
     rb.data = m.bytes.data();
     rb.data_size = static_cast<std::uint32_t>(m.bytes.size());
     rb.recv_utime = 0;
-    // The handlers subscribed when it was dispatched: a handler that
-    // subscribes appends to the list (by index: the vector may move).
+    // The handlers subscribed when it was first dispatched (a handler that
+    // subscribes appends to the list; by index: the vector may move). What
+    // a handler publishes goes first, ahead of the message's other handlers.
     const DirectRoute& route = *m.route;
-    const std::size_t n = route.handlers.size();
+    if (m.next_handler == 0) m.handlers = route.handlers.size();
+    bool more = false;
     {
-      // What the handlers publish goes first (even when one throws).
-      struct Staging {
+      struct Staging {  // even when a handler throws
         Bus& bus;
+        DirectMsg* rest{nullptr};  // the message, when handlers are left
         explicit Staging(Bus& b) : bus(b) { bus.direct_dispatching_ = true; }
         ~Staging() {
           bus.direct_dispatching_ = false;
+          if (rest) bus.direct_queue_.push_front(std::move(*rest));
           if (bus.direct_staged_.empty()) return;
           bus.direct_queue_.insert(bus.direct_queue_.begin(), std::make_move_iterator(bus.direct_staged_.begin()),
                                    std::make_move_iterator(bus.direct_staged_.end()));
@@ -344,9 +350,16 @@ int Bus::HandleUntil(WallClock::time_point deadline) {
         }
       } staging(*this);
       direct_depth_ = m.depth;
-      for (std::size_t i = 0; i < n; ++i) (*route.handlers[i])(rb, route.channel);
+      while (m.next_handler < m.handlers) {
+        (*route.handlers[m.next_handler++])(rb, route.channel);
+        if (!direct_staged_.empty() && m.next_handler < m.handlers) {
+          more = true;
+          staging.rest = &m;
+          break;
+        }
+      }
     }
-    if (spare_bytes_.size() < 256) spare_bytes_.push_back(std::move(m.bytes));
+    if (!more && spare_bytes_.size() < 256) spare_bytes_.push_back(std::move(m.bytes));
     return 1;
   }
   if (config_.embedded && queued_ > 0 && instances_[0]) {

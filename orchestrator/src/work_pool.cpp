@@ -36,9 +36,8 @@ WorkPool::~WorkPool() {
 void WorkPool::Submit(std::function<void()> work, std::function<void()> finish) {
   {
     std::lock_guard<std::mutex> lock(mu_);
-    items_.push_back({std::move(work), std::move(finish), nullptr});
+    items_.emplace_back(std::move(work), std::move(finish));
   }
-  pending_ = true;
   if (workers_.empty()) return;
   submitted_.fetch_add(1);
   if (sleepers_.load() > 0) {
@@ -53,43 +52,78 @@ WorkPool::Item* WorkPool::Take() {
   return &items_[next_++];
 }
 
-void WorkPool::Done() { done_.fetch_add(1, std::memory_order_release); }
-
-void WorkPool::Run() {
-  if (!pending_) return;
-  pending_ = false;
-  while (Item* it = Take()) {
-    RunWork(*it);
-    Done();
-  }
-  std::size_t n = 0;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    n = items_.size();  // only this thread submits, and it is here
-  }
-  // The items the workers took: their work (and what it wrote) is ours once
-  // done_ counts it.
-  while (done_.load(std::memory_order_acquire) < n) Relax();
-  std::deque<Item> batch;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    batch.swap(items_);  // a finish may Submit: into items_, for the next Run
-    next_ = 0;
-    done_.store(0, std::memory_order_relaxed);
-  }
-  if (batch.size() > 1 && !workers_.empty()) ++parallel_batches_;
-  items_run_ += static_cast<long>(batch.size());
-  for (auto& it : batch) {
-    if (it.error) std::rethrow_exception(it.error);  // the finishes before it have run
-    if (it.finish) it.finish();
-  }
-}
-
 void WorkPool::RunWork(Item& it) {
   try {
     it.work();
   } catch (...) {
-    it.error = std::current_exception();  // rethrown by Run, on the loop's thread
+    it.error = std::current_exception();  // rethrown by Step, on the loop's thread
+  }
+  it.done.store(true, std::memory_order_release);  // the item is the loop's from here on
+}
+
+bool WorkPool::FinishNext() {
+  Item& it = items_[finished_];
+  if (!it.done.load(std::memory_order_acquire)) return false;
+  ++finished_;
+  ++items_run_;
+  const std::exception_ptr error = it.error;
+  std::function<void()> finish = std::move(it.finish);  // `it` may go with the batch below
+  if (finished_ == items_.size()) {
+    // The batch is over: every item's work is done, so no worker holds one.
+    std::lock_guard<std::mutex> lock(mu_);
+    items_.clear();
+    next_ = 0;
+    finished_ = 0;
+    if (worker_ran_.exchange(false)) ++parallel_batches_;
+  }
+  if (error) {
+    // The finishes before it have run; the rest of the batch is dropped
+    // (the run ends), once no worker holds any of it.
+    std::size_t taken = 0;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      taken = next_;
+      next_ = items_.size();
+    }
+    for (std::size_t i = finished_; i < taken && i < items_.size(); ++i) {
+      while (!items_[i].done.load(std::memory_order_acquire)) Relax();
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    items_.clear();
+    next_ = 0;
+    finished_ = 0;
+    worker_ran_ = false;
+    std::rethrow_exception(error);
+  }
+  if (finish) finish();  // may Submit: into this batch or the next
+  return true;
+}
+
+bool WorkPool::HelpOne() {
+  Item* it = Take();
+  if (!it) return false;
+  RunWork(*it);
+  return true;
+}
+
+void WorkPool::WaitNext() {
+  const Item& it = items_[finished_];
+  while (!it.done.load(std::memory_order_acquire)) Relax();
+}
+
+bool WorkPool::Step() {
+  if (!pending()) return false;
+  if (!FinishNext() && !HelpOne()) WaitNext();  // the next item is taken: its work is under way
+  return true;
+}
+
+void WorkPool::Run() {
+  for (std::size_t left = items_.size() - finished_; left > 0;) {
+    if (FinishNext()) {
+      --left;
+    } else if (!HelpOne()) {
+      WaitNext();
+    }
   }
 }
 
@@ -97,8 +131,8 @@ void WorkPool::Worker() {
   std::uint64_t seen = submitted_.load();
   while (!stop_) {
     if (Item* it = Take()) {
+      worker_ran_.store(true, std::memory_order_relaxed);
       RunWork(*it);
-      Done();
       continue;
     }
     // Nothing to take: spin until the next Submit, then sleep.

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include <shoal/grant_t.hpp>
@@ -13,11 +14,11 @@ namespace {
 constexpr std::size_t kLogBufferBytes = 1 << 20;
 constexpr std::uint32_t kLcmLogSync = 0xEDA1DA01u;
 
-void Put32(std::vector<std::uint8_t>& b, std::uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) b.push_back(static_cast<std::uint8_t>(v >> s));
+void Put32(std::uint8_t* b, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[i] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
 }
-void Put64(std::vector<std::uint8_t>& b, std::uint64_t v) {
-  for (int s = 56; s >= 0; s -= 8) b.push_back(static_cast<std::uint8_t>(v >> s));
+void Put64(std::uint8_t* b, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) b[i] = static_cast<std::uint8_t>(v >> (56 - 8 * i));
 }
 }  // namespace
 
@@ -42,14 +43,18 @@ LogWriter::~LogWriter() {
 void LogWriter::Write(const std::string& channel, const void* data, std::uint32_t size) {
   const std::int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
                                std::chrono::system_clock::now().time_since_epoch()).count();
-  Put32(buffer_, kLcmLogSync);
-  Put64(buffer_, static_cast<std::uint64_t>(events_));
-  Put64(buffer_, static_cast<std::uint64_t>(now));
-  Put32(buffer_, static_cast<std::uint32_t>(channel.size()));
-  Put32(buffer_, size);
-  buffer_.insert(buffer_.end(), channel.begin(), channel.end());
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  buffer_.insert(buffer_.end(), bytes, bytes + size);
+  std::uint8_t header[28];
+  Put32(header, kLcmLogSync);
+  Put64(header + 4, static_cast<std::uint64_t>(events_));
+  Put64(header + 12, static_cast<std::uint64_t>(now));
+  Put32(header + 20, static_cast<std::uint32_t>(channel.size()));
+  Put32(header + 24, size);
+  const std::size_t at = buffer_.size();
+  buffer_.resize(at + sizeof header + channel.size() + size);
+  std::uint8_t* out = buffer_.data() + at;
+  std::memcpy(out, header, sizeof header);
+  std::memcpy(out + sizeof header, channel.data(), channel.size());
+  if (size > 0) std::memcpy(out + sizeof header + channel.size(), data, size);
   ++events_;
   if (buffer_.size() >= flush_bytes_) Flush();
 }

@@ -101,8 +101,6 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
   }
   auto next_progress = WallClock::now() + std::chrono::seconds(1);
   const auto poll = [&](WallClock::time_point now) {
-        // A dispatch pass is over: the work it handed off, then what that publishes.
-        if (pool.pending() && bus.QueueEmpty()) pool.Run();
         for (auto& n : nodes) n->Poll(now);
         if (bridge) {
           bridge->Poll(now);
@@ -121,15 +119,19 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
         }
       };
   if (!bridge) {
-    // Within a dispatch pass (the queue not empty) the nodes' timers need
-    // no turn: they are polled when the pass ends, or every kPollEvery
-    // messages, and the clock is read then. Polling every node after every
-    // message cost the fleet of 8 ~3 % of its run, in the serial part.
+    // A dispatch pass over (the queue empty), the pool takes one step of
+    // the work handed off (runtime/work_pool.hpp): the next finish, whose
+    // messages are then the next pass, or an item's work. Within a pass and
+    // its steps the nodes' timers need no turn: they are polled when
+    // nothing is left to do, or every kPollEvery turns, and the clock is
+    // read then. Polling every node after every message cost the fleet of 8
+    // ~3 % of its run, in the serial part.
     constexpr int kPollEvery = 64;
     int since_poll = 0;
     while (!orch.finished()) {
       const int n = bus.HandleUntil(WallClock::time_point{});  // one message, or none: never waits
-      if (n > 0 && !bus.QueueEmpty() && ++since_poll < kPollEvery) continue;
+      const bool busy = (n > 0 && !bus.QueueEmpty()) || (bus.QueueEmpty() && pool.Step());
+      if (busy && ++since_poll < kPollEvery) continue;
       since_poll = 0;
       poll(WallClock::now());
     }
@@ -140,6 +142,7 @@ Outcome DriveEmbedded(const runtime::Scenario& scenario, const RunOptions& opt, 
     // then gets the core at once.
     while (!orch.finished()) {
       const int n = bus.HandleOnce(0);
+      if (pool.pending() && bus.QueueEmpty()) pool.Run();  // a dispatch pass is over: the work it handed off
       const auto now = WallClock::now();
       poll(now);
       if (n == 0 && bridge->owed()) bridge->WaitForWire(std::min(bus.TakeWake(), now + std::chrono::milliseconds(1)));

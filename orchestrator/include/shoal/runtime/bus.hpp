@@ -195,9 +195,10 @@ class Bus {
   // The direct in-process queue (embedded, not memq): encoded messages,
   // dispatched to every matching subscription as LCM would (exact names, or
   // regexes anchored at both ends); a message with no subscriber is dropped
-  // at publish, as memq does. Order: what the handlers of one message
-  // publish is dispatched next, in publish order, ahead of what was queued
-  // before that message (depth first); what is published outside a handler
+  // at publish, as memq does. Order: what a handler publishes is
+  // dispatched next, in publish order, ahead of the message's other
+  // handlers and of what was queued before it (depth first); what is
+  // published outside a handler
   // (timers, the WorkPool's finishes) and with PublishAfterQueued (a new
   // window, the run's end) queues at the back, so nothing waits for longer
   // than the rest of its window; and so does a message kMaxDepthFirst
@@ -205,7 +206,7 @@ class Bus {
   // message with another cannot starve the queue). The order is fixed
   // by the code, never by timing, so a run is the same at any thread count;
   // it lets a vehicle's window start (its COMMAND handled, its substeps
-  // handed to the WorkPool) before the next vehicle's STATE is dispatched
+  // handed to the WorkPool) before the next vehicle has even seen the GRANT
   // (docs/ARCHITECTURE.md, "Embedded runs on every core").
   struct DirectSub {
     std::string pattern;
@@ -222,6 +223,8 @@ class Bus {
     DirectRoute* route{nullptr};
     std::vector<std::uint8_t> bytes;
     int depth{0};  // handlers between it and a message published outside one
+    std::size_t next_handler{0};  // the route's handlers before it have it
+    std::size_t handlers{0};      // how many it goes to (the route's, when first dispatched)
   };
   // GRANT -> STATE -> COMMAND -> DONE -> ... is 4 deep; past 8, FIFO.
   static constexpr int kMaxDepthFirst = 8;

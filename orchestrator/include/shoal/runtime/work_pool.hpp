@@ -5,13 +5,21 @@
 // A node whose window work needs nothing but its own state (a vehicle
 // integrating its substeps) submits it instead of doing it in its handler.
 // The workers start on an item as soon as it is submitted, while this
-// thread goes on dispatching the other nodes' messages; when the queue is
-// empty the loop calls Run(): this thread takes what is left, waits for the
-// rest, then runs each item's `finish` in submission order. Items must touch
-// only their own node's state and never the bus; `finish` may publish, and
-// the node must not touch what its item writes until its finish. What the
-// nodes publish is therefore in the same order at any thread count
-// (docs/ARCHITECTURE.md, "Embedded runs on every core").
+// thread goes on dispatching the other nodes' messages. When the queue is
+// empty the loop calls Step(): it runs the next item's `finish` if that
+// item's work is done, else takes an item no one has started, else waits
+// for the next item's work; a finish that published is then dispatched
+// before the next Step. So the finishes run one at a time, in submission
+// order, each followed by what its messages cause, whichever thread ran the
+// work and however long it took: what the nodes publish is in the same
+// order at any thread count, and the acoustics and the orchestrator handle
+// the first vehicles' NAVs and DONEs while the last vehicles integrate
+// (docs/ARCHITECTURE.md, "Embedded runs on every core"). Run() does every
+// step of the items submitted so far without dispatching in between.
+//
+// Items must touch only their own node's state and never the bus; `finish`
+// may publish; the node must not touch what its item writes until its
+// finish, and while its item runs its handlers touch only its protocol state.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -33,40 +41,56 @@ class WorkPool {
   WorkPool& operator=(const WorkPool&) = delete;
 
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
-  // Called from the loop's thread only (handlers and finishes included).
+
+  // Everything below is called from the loop's thread only (handlers and
+  // finishes included).
   void Submit(std::function<void()> work, std::function<void()> finish);
-  bool pending() const { return pending_; }
-  // Runs every submitted item not taken yet, waits for those the workers
-  // took, then runs their finishes in order (a finish may submit again: that
-  // item's finish waits for the next Run). An item that threw has its
-  // exception rethrown here, in its turn, instead of its finish.
+  // Items submitted and not finished yet.
+  bool pending() const { return finished_ < items_.size(); }
+  // One step (above): false when nothing is pending. An item that threw has
+  // its exception rethrown here, in its turn, instead of its finish.
+  bool Step();
+  // Steps until every item submitted before the call is finished (a finish
+  // may submit again: that item waits for the next Run or Step).
   void Run();
-  // Items run so far, and Run calls that had more than one item.
+
+  // Items finished so far, and batches (from the queue's last empty state
+  // to its next) in which a worker ran an item.
   long items_run() const { return items_run_; }
   long parallel_batches() const { return parallel_batches_; }
 
  private:
   struct Item {
+    Item(std::function<void()> w, std::function<void()> f) : work(std::move(w)), finish(std::move(f)) {}
     std::function<void()> work;
     std::function<void()> finish;
-    std::exception_ptr error;  // what `work` threw (Run rethrows it in turn)
+    std::exception_ptr error;        // what `work` threw (rethrown in its turn)
+    std::atomic<bool> done{false};   // its work has run (and what it wrote is visible once read true)
   };
   void Worker();
   static void RunWork(Item& it);
   // The next item not taken yet (under mu_), or nullptr.
   Item* Take();
-  void Done();
+  // The next finish, if its item's work is done.
+  bool FinishNext();
+  // Runs an item nobody has taken, on this thread.
+  bool HelpOne();
+  // Waits for the work of the next item to finish (taken by a worker).
+  void WaitNext();
 
-  std::deque<Item> items_;     // under mu_: this pass's items (a deque: taken items stay put as more come)
+  // Items of the current batch, in submission order. A deque: items keep
+  // their place as more come; only this thread adds, and it clears the
+  // batch once every finish has run.
+  std::deque<Item> items_;
   std::size_t next_{0};        // under mu_: the next item to take
-  std::atomic<std::size_t> done_{0};  // items whose work has run (reset under mu_ by Run)
+  std::size_t finished_{0};    // this thread: the next item to finish
   std::mutex mu_;
   std::condition_variable wake_;
   std::atomic<std::uint64_t> submitted_{0};  // Submit count, for the workers' spin
   std::atomic<int> sleepers_{0};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> worker_ran_{false};      // in this batch
   std::vector<std::thread> workers_;
-  bool pending_{false};        // this thread's view: items submitted since the last Run
   long items_run_{0};
   long parallel_batches_{0};
 };

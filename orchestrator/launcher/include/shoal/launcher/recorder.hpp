@@ -20,7 +20,9 @@ using RecorderTap = std::function<void(const std::string& channel, const std::ui
 
 // Writes LCM log events (lcm_eventlog's format, which lcm-logplayer and
 // lcm-spy read) through its own buffer: whole events reach the file when
-// `flush_bytes` are buffered, at Flush() and at the end.
+// `flush_bytes` are buffered, at Flush() and at the end. (The loop's own
+// thread writes the file: a writer thread of its own made an embedded
+// fleet's 2-thread run ~4 % slower, taking the cores from the vehicles.)
 class LogWriter {
  public:
   // Throws std::runtime_error naming the file when it cannot be created.
