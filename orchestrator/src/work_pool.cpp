@@ -46,10 +46,21 @@ void WorkPool::Submit(std::function<void()> work, std::function<void()> finish) 
   }
 }
 
-WorkPool::Item* WorkPool::Take() {
+WorkPool::Item* WorkPool::Take(bool from_back) {
   std::lock_guard<std::mutex> lock(mu_);
+  while (next_ < items_.size() && items_[next_].taken) ++next_;
   if (next_ >= items_.size()) return nullptr;
-  return &items_[next_++];
+  if (!from_back) {
+    items_[next_].taken = true;
+    return &items_[next_++];
+  }
+  for (std::size_t i = items_.size(); i-- > next_;) {
+    if (!items_[i].taken) {
+      items_[i].taken = true;
+      return &items_[i];
+    }
+  }
+  return nullptr;
 }
 
 void WorkPool::RunWork(Item& it) {
@@ -79,13 +90,16 @@ bool WorkPool::FinishNext() {
   if (error) {
     // The finishes before it have run; the rest of the batch is dropped
     // (the run ends), once no worker holds any of it.
-    std::size_t taken = 0;
+    std::vector<std::size_t> taken;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      taken = next_;
+      for (std::size_t i = finished_; i < items_.size(); ++i) {
+        if (items_[i].taken) taken.push_back(i);
+        items_[i].taken = true;
+      }
       next_ = items_.size();
     }
-    for (std::size_t i = finished_; i < taken && i < items_.size(); ++i) {
+    for (const std::size_t i : taken) {
       while (!items_[i].done.load(std::memory_order_acquire)) Relax();
     }
     std::lock_guard<std::mutex> lock(mu_);
@@ -100,7 +114,7 @@ bool WorkPool::FinishNext() {
 }
 
 bool WorkPool::HelpOne() {
-  Item* it = Take();
+  Item* it = Take(true);
   if (!it) return false;
   RunWork(*it);
   return true;
@@ -130,7 +144,7 @@ void WorkPool::Run() {
 void WorkPool::Worker() {
   std::uint64_t seen = submitted_.load();
   while (!stop_) {
-    if (Item* it = Take()) {
+    if (Item* it = Take(false)) {
       worker_ran_.store(true, std::memory_order_relaxed);
       RunWork(*it);
       continue;

@@ -66,11 +66,14 @@ class WorkPool {
     std::function<void()> finish;
     std::exception_ptr error;        // what `work` threw (rethrown in its turn)
     std::atomic<bool> done{false};   // its work has run (and what it wrote is visible once read true)
+    bool taken{false};               // under mu_: a thread has started its work
   };
   void Worker();
   static void RunWork(Item& it);
-  // The next item not taken yet (under mu_), or nullptr.
-  Item* Take();
+  // An item not taken yet, or nullptr: the first (workers), or the last
+  // (this thread, which also runs the finishes, in order: the workers keep
+  // to the front, so the next finish's item is done soonest).
+  Item* Take(bool from_back);
   // The next finish, if its item's work is done.
   bool FinishNext();
   // Runs an item nobody has taken, on this thread.
@@ -82,7 +85,7 @@ class WorkPool {
   // their place as more come; only this thread adds, and it clears the
   // batch once every finish has run.
   std::deque<Item> items_;
-  std::size_t next_{0};        // under mu_: the next item to take
+  std::size_t next_{0};        // under mu_: the items before it are taken
   std::size_t finished_{0};    // this thread: the next item to finish
   std::mutex mu_;
   std::condition_variable wake_;
