@@ -271,6 +271,10 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
     std::filesystem::remove_all(opt.out_dir);
     return r;
   };
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
   // Median RTF of `repeat` runs (alternating with and without the view, so
   // a busy spell of the machine hits both). Returns the median RTF.
   auto run_row = [&](const runtime::Scenario& s, bool embedded, int n_threads, const runtime::BusConfig& bus) {
@@ -281,10 +285,6 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
       plain.push_back(r.rtf);
       if (view) viewed.push_back(once(s, embedded, n_threads, bus, true).rtf);
     }
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v.empty() ? 0.0 : v[v.size() / 2];
-    };
     const std::string mode = embedded ? "embedded" : bus.single_url() ? "dist-1url" : "distributed";
     const std::string th = embedded ? std::to_string(n_threads) : "-";
     std::printf("%-34s %-12s %7s %10.1f %10.2f %10.0f%s\n", s.name.c_str(), mode.c_str(), th.c_str(), r.sim_s,
@@ -301,7 +301,39 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
   // RTF per fleet size and mode, for the cost per added vehicle.
   std::map<std::string, std::map<int, double>> fleet_rtf;
   std::map<int, std::map<int, double>> threads_rtf;  // fleet size -> threads -> RTF (embedded)
+  std::map<int, std::map<int, double>> speedups;     // fleet size -> threads -> median of matched pairs
   auto row = [&](const runtime::Scenario& s, bool embedded, int fleet_size = 0) {
+    if (embedded && fleet_size > 0 && threads.size() > 1 && !view) {
+      // Matched pairs: each repeat runs every thread count back to back,
+      // so a slow spell of the machine (this VM's speed varies by ~10 %
+      // from minute to minute) hits both sides of a speed-up; the speed-up
+      // is the median of the pairs' ratios.
+      runtime::BusConfig bus = wires.front();
+      bus.embedded = true;
+      std::map<int, std::vector<double>> rtfs;
+      std::map<int, std::vector<double>> ratios;
+      std::map<int, RunResult> last;
+      for (int k = 0; k < repeat; ++k) {
+        for (const int t : threads) {
+          last[t] = once(s, true, t, bus, false);
+          rtfs[t].push_back(last[t].status == "complete" ? last[t].rtf : 0.0);
+          const double base = rtfs[threads.front()].back();
+          if (t != threads.front() && base > 0) ratios[t].push_back(rtfs[t].back() / base);
+        }
+      }
+      for (const int t : threads) {
+        const RunResult& r = last[t];
+        std::printf("%-34s %-12s %7d %10.1f %10.2f %10.0f%s\n", s.name.c_str(), "embedded", t, r.sim_s, r.run_wall_s,
+                    median(rtfs[t]),
+                    r.status == "complete" ? "" : ("  (" + r.status + ": " + r.abort_reason + ")").c_str());
+        const double rtf = r.status == "complete" ? median(rtfs[t]) : 0.0;
+        if (t == threads.front()) fleet_rtf["embedded"][fleet_size] = rtf;
+        threads_rtf[fleet_size][t] = rtf;
+        if (t != threads.front()) speedups[fleet_size][t] = median(ratios[t]);
+      }
+      std::fflush(stdout);
+      return;
+    }
     if (embedded) {
       runtime::BusConfig bus = wires.front();
       bus.embedded = true;
@@ -344,12 +376,15 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
     }
     // Embedded runs on more threads: RTF over the first thread count's, same bench run.
     if (threads.size() > 1) {
-      std::printf("\nembedded speed-up over %d thread(s), same bench run:\n", threads.front());
+      std::printf("\nembedded speed-up over %d thread(s), same bench run (median of %d matched pairs):\n",
+                  threads.front(), view ? 0 : repeat);
       for (const auto& [n, by_t] : threads_rtf) {
         const double base = by_t.count(threads.front()) ? by_t.at(threads.front()) : 0.0;
         for (const auto& [t, rtf] : by_t) {
           if (t == threads.front() || base <= 0) continue;
-          std::printf("  fleet of %-3d %3d threads  RTF %7.0f  %5.2fx\n", n, t, rtf, rtf / base);
+          const bool paired = speedups.count(n) && speedups.at(n).count(t);
+          std::printf("  fleet of %-3d %3d threads  RTF %7.0f  %5.2fx\n", n, t, rtf,
+                      paired ? speedups.at(n).at(t) : rtf / base);
         }
       }
     }

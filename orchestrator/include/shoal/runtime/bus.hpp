@@ -2,8 +2,9 @@
 // The message bus every node talks through: LCM channels mapped onto LCM
 // instances. Embedded mode: every node in one process, either over Shoal's
 // direct in-process queue (the default) or over one LCM memq:// instance
-// (`memq`); both carry the same LCM-encoded bytes in the same order, so the
-// results are bit-identical (docs/ARCHITECTURE.md says why the default is
+// (`memq`); both carry the same LCM-encoded bytes (the direct queue in an
+// order of its own, below), and the results are bit-identical, as they are
+// distributed (docs/ARCHITECTURE.md says why the default is
 // not memq: its notify pipe costs two system calls per message). Distributed
 // mode: one udpm multicast group, several ports, so that fan-out stays O(1)
 // per message (docs/ARCHITECTURE.md, Buses and ports): each process joins only the ports of the
