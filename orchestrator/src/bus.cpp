@@ -234,14 +234,20 @@ const std::vector<Bus::RawHandler*>& Bus::Route(const std::vector<DirectSub>& su
 }
 
 Bus::DirectRoute& Bus::DirectRouteFor(const std::string& channel) {
+  RouteHint& hint = route_hints_[(reinterpret_cast<std::uintptr_t>(&channel) >> 4) % route_hints_.size()];
+  if (hint.channel == &channel && hint.route->channel == channel) return *hint.route;
   auto it = direct_routes_.find(channel);
-  if (it != direct_routes_.end()) return *it->second;
+  if (it != direct_routes_.end()) {
+    hint = {&channel, it->second.get()};
+    return *it->second;
+  }
   if (direct_routes_.size() > 4096) {
     // Channels named by strangers (through a bridge) must not grow it without
     // bound; a route without handlers has no queued message pointing at it.
     for (auto r = direct_routes_.begin(); r != direct_routes_.end();) {
       r = r->second->handlers.empty() ? direct_routes_.erase(r) : std::next(r);
     }
+    route_hints_.fill({});  // some pointed at the routes erased
   }
   auto route = std::make_unique<DirectRoute>();
   route->channel = channel;
@@ -250,7 +256,9 @@ Bus::DirectRoute& Bus::DirectRouteFor(const std::string& channel) {
       route->handlers.push_back(sub.handler);
     }
   }
-  return *direct_routes_.emplace(channel, std::move(route)).first->second;
+  DirectRoute* made = direct_routes_.emplace(channel, std::move(route)).first->second.get();
+  hint = {&channel, made};
+  return *made;
 }
 
 int Bus::SingleUrlPort() const { return config_.base_port; }  // BusConfig holds the URL's parts

@@ -7,3 +7,4 @@ shoal_add_test(world_bathymetry_test LABEL unit
 # One test per source file of the tile store (world/tile_format.hpp, world/tile_cache.hpp).
 shoal_add_test(tile_format_test LABEL unit SOURCES tile_format_test.cpp DEPS shoal_bathymetry)
 shoal_add_test(tile_cache_test LABEL unit SOURCES tile_cache_test.cpp DEPS shoal_bathymetry)
+shoal_add_test(recent_test LABEL unit SOURCES recent_test.cpp DEPS shoal_world)

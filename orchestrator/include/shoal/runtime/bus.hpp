@@ -41,6 +41,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <poll.h>
 
+#include <array>
 #include <chrono>
 #include "shoal/runtime/channel_limits.hpp"
 #include "shoal/runtime/ports.h"
@@ -229,6 +230,11 @@ class Bus {
   };
   // GRANT -> STATE -> COMMAND -> DONE -> ... is 4 deep; past 8, FIFO.
   static constexpr int kMaxDepthFirst = 8;
+
+ public:
+  static constexpr int kMaxDepthFirstForTests = kMaxDepthFirst;
+
+ private:
   void EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes, bool after_queued = false);
   DirectRoute& DirectRouteFor(const std::string& channel);
   // An encoding buffer of `n` bytes, reused from a dispatched message when one is spare.
@@ -254,6 +260,13 @@ class Bus {
   bool direct_dispatching_{false};
   int direct_depth_{0};  // of the message being dispatched
   std::unordered_map<std::string, std::unique_ptr<DirectRoute>> direct_routes_;
+  // The route last found for a publisher's channel string, by its address
+  // (nodes publish from strings they keep), checked by content before use.
+  struct RouteHint {
+    const std::string* channel{nullptr};
+    DirectRoute* route{nullptr};
+  };
+  std::array<RouteHint, 64> route_hints_{};
   std::vector<std::vector<std::uint8_t>> spare_bytes_;
   // Embedded mode keeps count of the messages memq has queued (memq queues a
   // message only when some handler matches its channel), so HandleOnce can

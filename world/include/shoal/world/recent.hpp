@@ -26,7 +26,8 @@ class Recent {
 
   // Keeps `v` at `stamp`, replacing a value kept there.
   void Put(std::int64_t stamp, const T& v) {
-    if (auto* e = FindEntry(stamp)) {
+    const bool newest = size_ == 0 || stamp > At(size_ - 1).first;  // the usual case: no search
+    if (auto* e = newest ? nullptr : FindEntry(stamp)) {
       e->second = v;
       return;
     }
@@ -40,7 +41,9 @@ class Recent {
     slot.first = stamp;
     slot.second = v;
     // Out of order (rare): move it back to its place.
-    for (std::size_t i = size_ - 1; i > 0 && At(i - 1).first > stamp; --i) std::swap(At(i - 1), At(i));
+    if (!newest) {
+      for (std::size_t i = size_ - 1; i > 0 && At(i - 1).first > stamp; --i) std::swap(At(i - 1), At(i));
+    }
   }
 
   const T* Find(std::int64_t stamp) const {
