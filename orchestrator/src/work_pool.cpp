@@ -82,10 +82,7 @@ bool WorkPool::FinishNext() {
   if (finished_ == items_.size()) {
     // The batch is over: every item's work is done, so no worker holds one.
     std::lock_guard<std::mutex> lock(mu_);
-    items_.clear();
-    next_ = 0;
-    finished_ = 0;
-    if (worker_ran_.exchange(false)) ++parallel_batches_;
+    EndBatch();
   }
   if (error) {
     // The finishes before it have run; the rest of the batch is dropped
@@ -102,15 +99,21 @@ bool WorkPool::FinishNext() {
     for (const std::size_t i : taken) {
       while (!items_[i].done.load(std::memory_order_acquire)) Relax();
     }
-    std::lock_guard<std::mutex> lock(mu_);
-    items_.clear();
-    next_ = 0;
-    finished_ = 0;
-    worker_ran_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      EndBatch();
+    }
     std::rethrow_exception(error);
   }
   if (finish) finish();  // may Submit: into this batch or the next
   return true;
+}
+
+void WorkPool::EndBatch() {
+  items_.clear();
+  next_ = 0;
+  finished_ = 0;
+  if (worker_ran_.exchange(false)) ++parallel_batches_;
 }
 
 bool WorkPool::HelpOne() {

@@ -91,7 +91,7 @@ TEST(DirectQueue, AHandlerThatAnswersEveryMessageCannotStarveTheQueue) {
   // Depth first for kMaxDepthFirst generations (ECHO0 .. ECHO8), then the
   // next echo queues behind OTHER.
   const auto other = std::find(seen.begin(), seen.end(), "OTHER") - seen.begin();
-  EXPECT_EQ(other, Bus::kMaxDepthFirstForTests + 1) << ::testing::PrintToString(seen);
+  EXPECT_EQ(other, Bus::kMaxDepthFirst + 1) << ::testing::PrintToString(seen);
   EXPECT_EQ(seen.back(), "ECHO100");
   EXPECT_EQ(seen.size(), 102u);
 }

@@ -55,7 +55,9 @@ const char* kBenchUsage =
     "mission: RTF of a whole scenario (default scenarios/hotbunk.yaml) embedded and\n"
     "distributed, and of a fleet of N circling yo-yo vehicles (distributed).\n"
     "Embedded rows run on each thread count of --threads (default 1 and the C\n"
-    "cores), and print each fleet's speed-up over one thread.\n"
+    "cores), and print each fleet's speed-up over one thread: each of the --repeat\n"
+    "rounds runs every thread count back to back, and the speed-up is the median\n"
+    "of those rounds' ratios (a slow spell of the machine hits both sides).\n"
     "With --lcm-url udpm://G:P?ttl=0 every distributed row is run twice: on\n"
     "Shoal's per-channel ports and on that one URL (single-URL mode, its cost).\n"
     "loss: the scenario (default hotbunk) distributed, each in a private network\n"
@@ -275,6 +277,13 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
   };
+  // One row of the table: the last run's sim and wall times, the RTF given.
+  auto print_row = [](const std::string& name, const std::string& mode, const std::string& threads_col,
+                      const RunResult& r, double rtf) {
+    std::printf("%-34s %-12s %7s %10.1f %10.2f %10.0f%s\n", name.c_str(), mode.c_str(), threads_col.c_str(), r.sim_s,
+                r.run_wall_s, rtf,
+                r.status == "complete" ? "" : ("  (" + r.status + ": " + r.abort_reason + ")").c_str());
+  };
   // Median RTF of `repeat` runs (alternating with and without the view, so
   // a busy spell of the machine hits both). Returns the median RTF.
   auto run_row = [&](const runtime::Scenario& s, bool embedded, int n_threads, const runtime::BusConfig& bus) {
@@ -287,9 +296,7 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
     }
     const std::string mode = embedded ? "embedded" : bus.single_url() ? "dist-1url" : "distributed";
     const std::string th = embedded ? std::to_string(n_threads) : "-";
-    std::printf("%-34s %-12s %7s %10.1f %10.2f %10.0f%s\n", s.name.c_str(), mode.c_str(), th.c_str(), r.sim_s,
-                r.run_wall_s,
-                median(plain), r.status == "complete" ? "" : ("  (" + r.status + ": " + r.abort_reason + ")").c_str());
+    print_row(s.name, mode, th, r, median(plain));
     if (view) {
       const double m = median(plain), mv = median(viewed);
       std::printf("%-34s %-12s %7s %10s %10s %10.0f   live view costs %.1f %% RTF\n", (s.name + " +view").c_str(),
@@ -323,9 +330,7 @@ int MissionBench(const runtime::Args& a, const std::string& bin_dir) {
       }
       for (const int t : threads) {
         const RunResult& r = last[t];
-        std::printf("%-34s %-12s %7d %10.1f %10.2f %10.0f%s\n", s.name.c_str(), "embedded", t, r.sim_s, r.run_wall_s,
-                    median(rtfs[t]),
-                    r.status == "complete" ? "" : ("  (" + r.status + ": " + r.abort_reason + ")").c_str());
+        print_row(s.name, "embedded", std::to_string(t), r, median(rtfs[t]));
         const double rtf = r.status == "complete" ? median(rtfs[t]) : 0.0;
         if (t == threads.front()) fleet_rtf["embedded"][fleet_size] = rtf;
         threads_rtf[fleet_size][t] = rtf;

@@ -167,6 +167,11 @@ class Bus {
     return t;
   }
 
+  // The direct queue dispatches depth first this many generations of
+  // handlers down (GRANT -> STATE -> COMMAND -> DONE -> ... is 4), then FIFO
+  // (see DirectMsg below).
+  static constexpr int kMaxDepthFirst = 8;
+
   // Embedded buses: nothing is queued for dispatch (a pass is over).
   bool QueueEmpty() const { return direct() ? direct_queue_.empty() : queued_ <= 0; }
 
@@ -228,13 +233,7 @@ class Bus {
     std::size_t next_handler{0};  // the route's handlers before it have it
     std::size_t handlers{0};      // how many it goes to (the route's, when first dispatched)
   };
-  // GRANT -> STATE -> COMMAND -> DONE -> ... is 4 deep; past 8, FIFO.
-  static constexpr int kMaxDepthFirst = 8;
 
- public:
-  static constexpr int kMaxDepthFirstForTests = kMaxDepthFirst;
-
- private:
   void EnqueueDirect(const std::string& channel, std::vector<std::uint8_t> bytes, bool after_queued = false);
   DirectRoute& DirectRouteFor(const std::string& channel);
   // An encoding buffer of `n` bytes, reused from a dispatched message when one is spare.

@@ -80,6 +80,8 @@ class WorkPool {
   bool HelpOne();
   // Waits for the work of the next item to finish (taken by a worker).
   void WaitNext();
+  // Under mu_: forgets the batch (every item finished, or dropped after an error).
+  void EndBatch();
 
   // Items of the current batch, in submission order. A deque: items keep
   // their place as more come; only this thread adds, and it clears the
