@@ -29,6 +29,10 @@ Participant::Participant(Bus& bus, std::string name, std::string kind, std::stri
 void Participant::HandleGrant(const shoal::grant_t& g) {
   granted_once_ = true;
   if (g.window == window_.index) {
+    // Under sustained loss the orchestrator sends each grant twice; a
+    // redundant participant has then already sent its DONE twice and
+    // answers a grant for everyone only from the third copy on (a re-send).
+    if (g.missing.empty() && ++grant_copies_ == 2 && redundant_ && !in_window_ && have_done_) return;
     // Repeated grant: the orchestrator lost our DONE (or it is still coming).
     // It names whose DONE it lacks; nobody named = everyone.
     bool named = g.missing.empty();
@@ -50,6 +54,11 @@ void Participant::HandleGrant(const shoal::grant_t& g) {
     ++stats_.duplicates_dropped;  // stale, or a grant racing ahead of our DONE
     return;
   }
+  // Redundant while one of the last 3 windows' grants came twice (a lost
+  // copy does not switch it off); the orchestrator doubles under loss.
+  twice_ = static_cast<std::uint8_t>((twice_ << 1) | (g.window == window_.index + 1 && grant_copies_ >= 2 ? 1 : 0));
+  redundant_ = (twice_ & 7) != 0;
+  grant_copies_ = 1;
   window_ = Window{g.window, g.t0_utime, g.t1_utime, g.final != 0};
   in_window_ = true;
   regranted_ = false;
@@ -76,6 +85,8 @@ void Participant::Finish(std::int64_t next_needed_utime, std::uint64_t state_has
     ++stats_.done_repeats;
     last_done_.done_repeats = stats_.done_repeats;
     bus_.Publish("SHOAL_DONE", last_done_);
+  } else if (redundant_) {
+    bus_.Publish("SHOAL_DONE", last_done_);  // lost only if both copies are
   }
 }
 

@@ -1,6 +1,7 @@
 #include "shoal/orchestrator/scheduler.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -72,6 +73,10 @@ void Scheduler::OnDone(const shoal::done_t& d, WallClock::time_point now) {
   r.duplicates_dropped = d.duplicates_dropped;
   r.done_repeats = d.done_repeats;
   r.send_failures = d.send_failures;
+  // Every copy counts towards the loss estimate of a doubled window; the
+  // second DONE of the window's last participant comes after the next grant.
+  if (d.window == window_) ++copies_now_;
+  if (d.window == window_ - 1) ++copies_before_;
   if (status_ != RunStatus::kRunning || d.window != window_ || r.last_done_window == window_) {
     ++r.duplicate_dones;
     return;
@@ -173,6 +178,10 @@ void Scheduler::GrantNext(WallClock::time_point now) {
   for (const auto& [name, r] : records_) resent_to += r.retries > 0 ? 1 : 0;
   // Before this window's timeouts, so that they follow the loss just seen.
   UpdateLossEstimate(records_.empty() ? 0.0 : static_cast<double>(resent_to) / static_cast<double>(records_.size()));
+  doubled_before_ = doubled_now_;
+  doubled_now_ = doubling_;
+  copies_before_ = copies_now_;
+  copies_now_ = 0;
   for (auto& [name, r] : records_) {
     // Karn: a participant re-granted in 4 windows in a row is more likely
     // slower than its timer than unlucky 4 times (at 40 % loss, with grants
@@ -189,7 +198,9 @@ void Scheduler::GrantNext(WallClock::time_point now) {
   if (doubling_) {
     // A second copy: a grant then needs both lost, and each participant
     // also answers the copy with its DONE (a copy that comes while it works
-    // makes it send its DONE twice), so a DONE needs both lost too.
+    // makes it send its DONE twice), so a DONE needs both lost too; and a
+    // participant that got a window's grant twice publishes its stamped
+    // streams of the next window twice (runtime::StreamCache).
     out_.push_back(grant_);
     ++doubled_grants_;
   }
@@ -201,16 +212,26 @@ std::chrono::microseconds Scheduler::GrantTimeout(const ParticipantRecord& r) co
   return own_timeouts_ ? std::min(window, r.rto.Timeout(r.retries) * (1 << r.carried)) : window;
 }
 
+void Scheduler::SampleLoss(double p) { loss_ += (p - loss_) / kLossWindows; }
+
 void Scheduler::UpdateLossEstimate(double share_resent) {
-  loss_share_ += (share_resent - loss_share_) / kLossWindows;
+  if (window_ == 0) return;  // called for the new window: none closed yet
+  // The window closing now, when it went out once: a lost grant or a lost
+  // DONE each re-grant a participant, ~2p of them.
+  if (!doubled_now_) SampleLoss(share_resent / 2.0);
+  // The one before it, when it went out twice: its copies are all in by
+  // now. Each participant sent its DONE twice, so 2N (1 - p) came.
+  const double n = static_cast<double>(records_.size());
+  if (doubled_before_ && n > 0) SampleLoss(1.0 - std::min(1.0, static_cast<double>(copies_before_) / (2.0 * n)));
   resent_windows_ = static_cast<std::uint16_t>((resent_windows_ << 1) | (share_resent > 0.0 ? 1 : 0));
-  if (!doubling_ && loss_share_ > kDoubleAbove) doubling_ = true;
-  if (doubling_ && loss_share_ < kDoubleBelow) doubling_ = false;
-  // Sustained: re-sent grants in at least 4 of the last 16 windows, not one
+  // Sustained: re-sent grants in several of the last 16 windows, not one
   // window in which the orchestrator was descheduled and re-granted everyone.
   const int resent_lately = __builtin_popcount(resent_windows_);
-  if (!own_timeouts_ && loss_share_ > kOwnAbove && resent_lately >= 4) own_timeouts_ = true;
-  if (own_timeouts_ && loss_share_ < kOwnBelow) own_timeouts_ = false;
+  const double lossy_windows = 1.0 - std::pow(1.0 - loss_, 2.0 * n);
+  if (!doubling_ && loss_ > kDoubleAbove && resent_lately >= kDoubleWindows) doubling_ = true;
+  if (doubling_ && lossy_windows < kDoubleLossyShare) doubling_ = false;
+  if (!own_timeouts_ && loss_ > kOwnAbove && resent_lately >= 4) own_timeouts_ = true;
+  if (own_timeouts_ && loss_ < kOwnBelow) own_timeouts_ = false;
 }
 
 void Scheduler::Resend(WallClock::time_point now) {

@@ -2,6 +2,8 @@
 // scheduling, a late DONE holding the run, duplicates and reordering.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <shoal/done_t.hpp>
 #include <shoal/grant_t.hpp>
 #include <shoal/resend_t.hpp>
@@ -280,6 +282,47 @@ TEST(Protocol, ADoneAfterARepeatedGrantIsSentTwice) {
   for (int i = 0; i < 3; ++i) bus.HandleOnce(10);
   EXPECT_EQ(windows, 2);
   EXPECT_EQ(dones, (std::vector<std::int64_t>{0, 1, 1}));
+}
+
+TEST(Protocol, AfterADoubledGrantDonesAndStreamsGoOutTwiceForThreeWindows) {
+  // Rule (runtime/participant.cpp, stamped.hpp): the orchestrator sends
+  // each grant twice under sustained loss; a participant that got a grant
+  // twice in one of the last 3 windows sends its DONEs and stamped streams
+  // twice, does not answer the grant's second copy a third time, and still
+  // answers a re-sent grant (a third copy).
+  runtime::Bus bus(Memq());
+  runtime::Participant part(bus, "a", "test", "r");
+  runtime::StreamCache<shoal::test_value_t> out(bus, "TEST.a", "r", &part);
+  part.OnWindow([&](const runtime::Window& w) {
+    shoal::test_value_t v{};
+    v.run_id = "r";
+    v.utime = w.t0_utime;
+    out.Publish(v);
+    part.Finish(w.t1_utime, 1);
+  });
+  std::map<std::int64_t, int> dones, values;
+  bus.Subscribe<shoal::done_t>("SHOAL_DONE", [&](const shoal::done_t& d, const std::string&) { ++dones[d.window]; });
+  bus.Subscribe<shoal::test_value_t>("TEST.a", [&](const shoal::test_value_t& v, const std::string&) {
+    ++values[v.utime / 200'000];
+  });
+  auto grant = [&](std::int64_t k, int copies) {
+    shoal::grant_t g{};
+    g.run_id = "r";
+    g.window = k;
+    g.t0_utime = k * 200'000;
+    g.t1_utime = (k + 1) * 200'000;
+    for (int c = 0; c < copies; ++c) bus.Publish("SHOAL_GRANT", g);
+    for (int i = 0; i < 8; ++i) bus.HandleOnce(1);
+  };
+  grant(0, 1);  // once: one DONE, one value
+  grant(1, 2);  // twice, not yet redundant: the second copy is answered
+  grant(2, 2);  // redundant: two DONEs, two values, the second copy not answered
+  grant(2, 1);  // a re-sent grant (third copy): answered
+  for (std::int64_t k = 3; k <= 6; ++k) grant(k, 1);  // once: redundant for windows 3..5
+  EXPECT_EQ(dones, (std::map<std::int64_t, int>{{0, 1}, {1, 2}, {2, 3}, {3, 2}, {4, 2}, {5, 2}, {6, 1}}));
+  EXPECT_EQ(values, (std::map<std::int64_t, int>{{0, 1}, {1, 1}, {2, 2}, {3, 2}, {4, 2}, {5, 2}, {6, 1}}));
+  EXPECT_EQ(out.doubled(), 4);
+  EXPECT_FALSE(part.redundant());
 }
 
 TEST(Protocol, ASilentParticipantAbortsTheRunNamingIt) {

@@ -361,52 +361,63 @@ TEST(Scheduler, AParticipantThatGrewSlowerThanItsTimerIsMeasuredAgain) {
   EXPECT_EQ(s.records().at("fast").grant_resends, resends);  // measured again: no more
 }
 
-// Light sustained loss (one of 10 participants re-granted per window, 10 %):
-// own timeouts on (above 5 %), grants not doubled (below 25 %); both off
-// again after clean windows.
-TEST(Scheduler, LightSustainedLossSwitchesOnOwnTimeoutsButNotDoubling) {
+// Loss in a third of the windows (3 of 10 participants re-granted each
+// time: p ~ 5 %): own timeouts on (above 2.5 %), grants not doubled (re-sent
+// grants in fewer than 8 of the last 16 windows); own timeouts off again
+// after clean windows.
+TEST(Scheduler, LossInAThirdOfTheWindowsSwitchesOnOwnTimeoutsButNotDoubling) {
   std::vector<std::string> names;
   for (int i = 0; i < 10; ++i) names.push_back("p" + std::to_string(i));
   Scheduler s(Params(names, 1'000'000'000), kT0);
   Start(s, names);
   auto now = kT0;
   auto window = [&](std::int64_t k, bool lossy) {
-    for (int i = lossy ? 1 : 0; i < 10; ++i) s.OnDone(Done(names[i], k), now + microseconds(100));
+    const int lost = lossy ? 3 : 0;
+    for (int i = lost; i < 10; ++i) s.OnDone(Done(names[i], k), now + microseconds(100));
     if (lossy) {
-      now += milliseconds(25);  // p0's DONE lost: its grant is re-sent
+      now += milliseconds(25);  // p0..p2's DONEs lost: their grants are re-sent
       s.Tick(now);
-      s.OnDone(Done("p0", k), now + microseconds(100));
+      for (int i = 0; i < lost; ++i) s.OnDone(Done(names[i], k), now + microseconds(100));
     }
     now += microseconds(200);
-    Grants(s);
+    const auto grants = Grants(s);
+    EXPECT_EQ(std::count_if(grants.begin(), grants.end(), [&](const auto& g) { return g.window == k + 1; }), 1) << k;
   };
   std::int64_t k = 0;
-  for (; k < 40; ++k) window(k, true);
+  for (; k < 60; ++k) window(k, k % 3 == 0);
   EXPECT_TRUE(s.own_grant_timeouts());
   EXPECT_FALSE(s.doubling_grants());
-  for (; k < 120; ++k) window(k, false);
+  for (; k < 140; ++k) window(k, false);
   EXPECT_FALSE(s.own_grant_timeouts());
 }
 
 // Sustained loss: once most windows need a re-sent grant, each grant goes
-// out twice; after a run of clean windows, once again. A lossless run never
-// doubles.
+// out twice; the participants then send each DONE twice, and the loss
+// measured from those copies switches it off once clean windows are the
+// rule (a loss would then hit fewer than a quarter of them). A lossless
+// run never doubles.
 TEST(Scheduler, UnderSustainedLossEveryGrantGoesOutTwiceAndStopsWhenItClears) {
   Scheduler s(Params({"a", "b"}, 1'000'000'000), kT0);
   auto g = Start(s, {"a", "b"});
   auto now = kT0;
+  std::size_t copies_of_this = 1;
   std::vector<std::size_t> copies;  // grants of each new window
   auto window = [&](bool lossy) {
+    int dones = static_cast<int>(copies_of_this);  // a participant answers each copy: 2 DONEs when doubled
     if (lossy) {
       now += milliseconds(25);  // past the 20 ms initial timeout: both re-granted
       s.Tick(now);
       EXPECT_EQ(Grants(s).size(), 1u);
+      dones = 1;  // every earlier copy was lost; the answer to the re-sent grant
     }
     now += microseconds(100);
-    s.OnDone(Done("a", g.window), now);
-    s.OnDone(Done("b", g.window), now);
-    const auto next = Grants(s);
+    for (int c = 0; c < dones; ++c) {
+      s.OnDone(Done("a", g.window), now);
+      s.OnDone(Done("b", g.window), now);
+    }
+    auto next = Grants(s);
     copies.push_back(next.size());
+    copies_of_this = next.size();
     if (!next.empty()) g = next.front();
     for (const auto& c : next) EXPECT_EQ(c.window, g.window);
   };
@@ -419,10 +430,13 @@ TEST(Scheduler, UnderSustainedLossEveryGrantGoesOutTwiceAndStopsWhenItClears) {
   EXPECT_EQ(copies.front(), 1u);
   EXPECT_EQ(copies.back(), 2u);
   copies.clear();
+  // Clean but doubled windows: both copies of each DONE come, the measured
+  // loss decays, and the grants go out once again within ~30 windows.
   for (int k = 0; k < 40; ++k) window(false);
   EXPECT_FALSE(s.doubling_grants());
   EXPECT_EQ(copies.back(), 1u);
   EXPECT_GT(s.doubled_grants(), 0);
+  EXPECT_EQ(copies.front(), 2u);
 }
 
 TEST(Scheduler, AResentGrantNamesOnlyTheOverdueParticipants) {

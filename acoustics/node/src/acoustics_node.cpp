@@ -77,8 +77,9 @@ shoal::acoustic_stats_t ToStatsMessage(const ModemStats& t) {
 }
 
 struct AcousticsNode::Peer {
-  Peer(runtime::Bus& bus, const VehicleAcoustics& v, const std::string& run_id)
-      : name(v.name), has_modem(v.has_modem), address(v.modem.address), acomms(bus, v.name + ".ACOMMS", run_id) {}
+  Peer(runtime::Bus& bus, const VehicleAcoustics& v, const std::string& run_id, const runtime::Participant* owner)
+      : name(v.name), has_modem(v.has_modem), address(v.modem.address),
+        acomms(bus, v.name + ".ACOMMS", run_id, owner) {}
 
   std::string name;
   bool has_modem{false};
@@ -94,11 +95,11 @@ AcousticsNode::AcousticsNode(runtime::Bus& bus, const runtime::Scenario& scenari
       setup_(LoadAcousticsSetup(scenario)),
       window_utime_(scenario.window_utime),
       participant_(bus, kAcousticsNodeName, "acoustics", run_id, timing),
-      stats_out_(bus, kStatsChannel, run_id),
+      stats_out_(bus, kStatsChannel, run_id, &participant_),
       hash_(world::Mix64(seed ^ world::HashName(kAcousticsNodeName))) {
   std::vector<ModemParams> modems;
   for (const VehicleAcoustics& v : setup_.vehicles) {
-    auto peer = std::make_unique<Peer>(bus, v, run_id);
+    auto peer = std::make_unique<Peer>(bus, v, run_id, &participant_);
     if (v.has_modem) {
       modems.push_back(v.modem);
       peer->nav = std::make_unique<runtime::Inbox<shoal::vehicle_nav_t>>(

@@ -12,7 +12,7 @@ TestNode::TestNode(Bus& bus, std::string name, std::string run_id, std::vector<s
     : participant_(bus, name, "test", run_id, timing),
       value_(world::Mix64(seed ^ world::HashName(name))),
       work_us_(work_us),
-      out_(bus, "TEST." + name, run_id),
+      out_(bus, "TEST." + name, run_id, &participant_),
       publish_value_(publish_value) {
   for (const auto& p : peers) {
     peers_.push_back(std::make_unique<Inbox<shoal::test_value_t>>(

@@ -70,7 +70,7 @@ VehicleNode::VehicleNode(runtime::Bus& bus, const runtime::Scenario& scenario, c
       faults_(scenario.FaultsFor(spec.name, {"thrust_factor", "kill"})),
       acomms_(bus, spec.name + ".ACOMMS", opt_.run_id, &participant_.stats(), [this] { Advance(); }, opt_.timing),
       commands_(bus, spec.name + ".COMMAND", opt_.run_id, &participant_.stats(), [this] { Advance(); }, opt_.timing),
-      nav_out_(bus, spec.name + ".NAV", opt_.run_id) {
+      nav_out_(bus, spec.name + ".NAV", opt_.run_id, &participant_) {
   tile_radius_m_ = scenario.world.tile_radius_m;
   if (!scenario.world.bathymetry.empty() && TilesFromServer(scenario, opt_.tiles_from_server)) {
     // The index, then the tiles, come from the environment server; no window

@@ -21,7 +21,10 @@
 // retransmission waking all N (measured: 38 per window at N = 64). When a
 // participant's DONE(k) is overdue the grant is re-sent naming the overdue
 // participants (`missing`), so only they answer with their cached DONE;
-// each retransmission to a participant doubles its timeout.
+// after two plain repeats each one doubles its timeout. Under sustained
+// loss a grant also times out on its own participant's round trip when
+// that is shorter, and every grant goes out twice, the participants then
+// sending DONEs and streams twice (docs/PROTOCOL.md, "Retransmission").
 //
 // Failure: a participant neither finishing nor heartbeating for hard_timeout
 // (start_timeout in window 0, while external controllers start) aborts the
@@ -133,10 +136,11 @@ class Scheduler {
   WallClock::time_point first_grant() const { return first_grant_; }
   const runtime::RtoEstimator& window_rto() const { return window_rto_; }
   std::int64_t grant_resend_messages() const { return grant_resend_messages_; }  // re-sent grants (each names its missing)
-  // Under sustained loss every grant goes out twice (docs/PROTOCOL.md,
-  // "Retransmission"): on once more than a quarter of the participants
-  // needed a re-sent grant per window (a running mean over ~16 windows), off
-  // again below 15 %. Lossless and lightly lossy runs never double.
+  // Under sustained loss every grant goes out twice, and participants then
+  // send their DONEs and stamped streams twice too (docs/PROTOCOL.md,
+  // "Retransmission"): on once most recent windows needed a re-sent grant,
+  // off once the loss measured from the DONE copies would leave fewer than
+  // a quarter of the windows with a loss. Lossless runs never double.
   bool doubling_grants() const { return doubling_; }
   bool own_grant_timeouts() const { return own_timeouts_; }
   std::int64_t doubled_grants() const { return doubled_grants_; }
@@ -147,8 +151,11 @@ class Scheduler {
   void Recompute();
   void GrantNext(WallClock::time_point now);
   void Resend(WallClock::time_point now);
-  void UpdateLossEstimate(double share_resent);  // before each window: the share of participants re-granted in the last
+  // Before each window: the loss seen in the windows just closed (the share
+  // of participants re-granted, or the DONE copies of a doubled window).
+  void UpdateLossEstimate(double share_resent);
   std::chrono::microseconds GrantTimeout(const ParticipantRecord& r) const;  // when its DONE is overdue
+  void SampleLoss(double p);
   void CheckSilence(WallClock::time_point now);
   void End(bool aborted, const std::string& reason, WallClock::time_point now);
   std::int64_t NextT1() const;
@@ -167,16 +174,30 @@ class Scheduler {
   bool grant_pending_{false};  // all DONE(k) in; the next grant waits for pacing
   runtime::RtoEstimator window_rto_;
   std::int64_t grant_resend_messages_{0};
-  static constexpr double kLossWindows = 16.0, kDoubleAbove = 0.25, kDoubleBelow = 0.15;
+  // The datagram loss p, estimated per window and averaged over ~16: from
+  // the share of participants re-granted (a lost grant or a lost DONE, so
+  // ~2p) in a window sent once; from the DONEs that came in a window sent
+  // twice (each participant sends its DONE twice: (1 - p) of 2N arrive).
+  static constexpr double kLossWindows = 16.0;
+  double loss_{0.0};
+  // Grants twice: on once re-sent grants came in 8 of the last 16 windows
+  // (and p > 1 %, not a stalled host); off once 1 - (1 - p)^(2N), the share
+  // of windows that a grant or a DONE would lose when sent once, falls below
+  // a quarter. Each loss costs a timeout of about a window's length (the
+  // window's own round trip, or its participant's), a second copy of
+  // everything about a third of one (a ring of 64 on 2 cores).
+  static constexpr int kDoubleWindows = 8;
+  static constexpr double kDoubleAbove = 0.01, kDoubleLossyShare = 0.25;
   // Each grant on its own participant's round trip (GrantTimeout): on once
-  // more than 5 % of the participants needed a re-sent grant per window
-  // and re-sent grants came in 4 of the last 16 windows; off below 3 %.
-  // Without loss a late DONE is likelier than a lost one.
-  static constexpr double kOwnAbove = 0.05, kOwnBelow = 0.03;
+  // p > 2.5 % (5 % of the participants re-granted per window) and re-sent
+  // grants came in 4 of the last 16 windows; off below 1.5 %. Without loss
+  // a late DONE is likelier than a lost one.
+  static constexpr double kOwnAbove = 0.025, kOwnBelow = 0.015;
   bool own_timeouts_{false};
   std::uint16_t resent_windows_{0};  // bit k: window (now - k) had a re-sent grant
-  double loss_share_{0.0};  // running mean of the share of participants re-granted per window
   bool doubling_{false};
+  bool doubled_now_{false}, doubled_before_{false};  // the current and the previous window went out twice
+  std::int64_t copies_now_{0}, copies_before_{0};    // DONE datagrams of the current and the previous window
   std::int64_t doubled_grants_{0};
   bool window_recovering_{false};  // a participant re-requested an input in this window
   WallClock::time_point started_{}, first_grant_{}, ended_{}, window_sent_{};

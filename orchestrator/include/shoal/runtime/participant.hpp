@@ -91,6 +91,9 @@ class Participant {
   bool ended() const { return ended_; }
   bool in_window() const { return in_window_; }
   const Window& window() const { return window_; }
+  // One of the last 3 windows' grants came twice (the orchestrator doubles
+  // under sustained loss): the node's DONEs and stamped streams go out twice too.
+  bool redundant() const { return redundant_; }
   ParticipantStats& stats() { return stats_; }
   const ParticipantStats& stats() const { return stats_; }
 
@@ -110,6 +113,9 @@ class Participant {
   shoal::done_t last_done_{};
   bool have_done_{false};
   bool regranted_{false};  // the current grant was repeated while we worked
+  int grant_copies_{0};     // copies of the current window's grant addressed to everyone
+  std::uint8_t twice_{0};   // bit k: window (current - 1 - k)'s grant came twice
+  bool redundant_{false};
   std::string waiting_on_;
   std::vector<std::string> outputs_;
   std::int64_t join_seq_{0}, hb_seq_{0};

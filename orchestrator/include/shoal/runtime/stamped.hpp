@@ -24,11 +24,16 @@ namespace shoal::runtime {
 inline std::string ResendChannel(const std::string& channel) { return channel + ".RESEND"; }
 
 // Publisher side: keeps the last `depth` messages of one channel, re-publishes on request.
+// With an `owner`, each message goes out twice while the owner is redundant
+// (the orchestrator doubles its grants under sustained loss): a receiver
+// then lacks it only if both copies are lost.
 template <class Msg>
 class StreamCache {
  public:
-  StreamCache(Bus& bus, std::string channel, std::string run_id, std::size_t depth = 64)
-      : bus_(bus), channel_(std::move(channel)), run_id_(std::move(run_id)), depth_(depth), cache_(depth) {
+  StreamCache(Bus& bus, std::string channel, std::string run_id, const Participant* owner = nullptr,
+              std::size_t depth = 64)
+      : bus_(bus), channel_(std::move(channel)), run_id_(std::move(run_id)), owner_(owner), depth_(depth),
+        cache_(depth) {
     bus_.Subscribe<shoal::resend_t>(ResendChannel(channel_),
                                     [this](const shoal::resend_t& r, const std::string&) {
                                       if (r.run_id != run_id_) return;
@@ -48,8 +53,9 @@ class StreamCache {
     // Someone asked for this before it existed, so its next request may be
     // several timeouts away: send it twice, and a lost copy costs nothing
     // (p^2 instead of p; the duplicate is dropped by utime).
-    if (!awaited_.empty() && awaited_.erase(m.utime) != 0) {
-      ++resent_;
+    const bool awaited = !awaited_.empty() && awaited_.erase(m.utime) != 0;
+    if (awaited || (owner_ && owner_->redundant())) {
+      ++(awaited ? resent_ : doubled_);
       bus_.Publish(channel_, m);
     }
     awaited_.erase(awaited_.begin(), awaited_.lower_bound(m.utime));
@@ -57,14 +63,16 @@ class StreamCache {
   const Msg* Find(std::int64_t utime) const { return cache_.Find(utime); }
   const std::string& channel() const { return channel_; }
   long resent() const { return resent_; }
+  long doubled() const { return doubled_; }  // sent twice because the owner was redundant
 
  private:
   Bus& bus_;
   std::string channel_, run_id_;
+  const Participant* owner_;
   std::size_t depth_;
   world::Recent<Msg> cache_;
   std::set<std::int64_t> awaited_;  // requested before they were published
-  long resent_{0};
+  long resent_{0}, doubled_{0};
 };
 
 // Receiver side: messages of one channel by utime; duplicates dropped.
