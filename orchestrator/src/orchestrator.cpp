@@ -67,6 +67,13 @@ void Orchestrator::RepeatRunEnd() {
   if (have_run_end_) bus_.PublishAfterQueued("SHOAL_RUN_END", run_end_);
 }
 
+double Orchestrator::start_wall_s() const {
+  if (s_.second_grant() == WallClock::time_point{}) return 0.0;
+  return std::chrono::duration<double>(s_.second_grant() - s_.first_grant()).count();
+}
+
+double Orchestrator::start_sim_s() const { return static_cast<double>(s_.second_grant_utime()) / 1e6; }
+
 double Orchestrator::wall_s() const {
   const auto end = finished() ? s_.ended() : WallClock::now();
   return std::chrono::duration<double>(end - s_.first_grant()).count();

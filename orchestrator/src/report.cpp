@@ -14,6 +14,8 @@ std::string OrchestratorJson(const Orchestrator& o) {
   j.Key("culprit").Str(o.culprit());
   j.Key("sim_s").Num(static_cast<double>(o.sim_utime()) * 1e-6);
   j.Key("wall_s").Num(o.wall_s());
+  j.Key("start_wall_s").Num(o.start_wall_s());  // window 0: waits for every process to start
+  j.Key("start_sim_s").Num(o.start_sim_s());
   j.Key("windows").Int(o.windows());
   j.Key("doubled_grants").Int(o.scheduler().doubled_grants());  // grants sent twice under sustained loss
   Json parts = Json::Object();

@@ -161,6 +161,10 @@ void Scheduler::GrantNext(WallClock::time_point now) {
   }
   grant_pending_ = false;
   ++window_;
+  if (window_ == 1) {
+    second_grant_ = now;
+    second_grant_utime_ = t0_;
+  }
   t1_ = NextT1();
   pending_ = records_.size();
   grant_ = shoal::grant_t{};

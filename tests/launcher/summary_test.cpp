@@ -53,5 +53,25 @@ TEST(Summary, FieldsAndDigestsAreReadInTheReportsOrder) {
   EXPECT_TRUE(StateDigests("{}").empty());
 }
 
+// The RTF leaves window 0 out: it also waits for every process to start (a
+// controller started by hand waited 4 s here; the run itself took 0.25 s
+// for its last 99.8 sim s). The start's wall time is not a result.
+TEST(Summary, TheRtfLeavesOutTheWaitForProcessesToStart) {
+  runtime::Scenario scenario;
+  auto summary = [&](const std::string& sync) {
+    SummaryInput in{scenario, "distributed", 7, "r-1", sync, "", 4.5, {}, "", "", 0, 0};
+    return BuildSummary(in);
+  };
+  const Summary waited = summary(R"({"status":"incomplete","sim_s":100,"wall_s":4.25,)"
+                                 R"("start_wall_s":4.0,"start_sim_s":0.2,"windows":500})");
+  EXPECT_NEAR(waited.rtf, 99.8 / 0.25, 1e-9);
+  EXPECT_NE(waited.json.find("\"run_wall_s\":4.25"), std::string::npos) << waited.json;
+  // An orchestrator that never granted window 1 (or an older report): the whole run.
+  EXPECT_NEAR(summary(R"({"status":"incomplete","sim_s":0.2,"wall_s":4.0,"windows":1})").rtf, 0.05, 1e-12);
+  const Summary other = summary(R"({"status":"incomplete","sim_s":100,"wall_s":5.25,)"
+                                R"("start_wall_s":5.0,"start_sim_s":0.2,"windows":500})");
+  EXPECT_EQ(DeterministicSummary(other.json), DeterministicSummary(waited.json));
+}
+
 }  // namespace
 }  // namespace shoal::launcher

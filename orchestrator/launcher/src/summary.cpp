@@ -38,6 +38,7 @@ std::string DeterministicSummary(const std::string& summary_json) {
   for (const auto& key : RunSpecificSummaryFields()) j.Erase(key);
   if (runtime::JsonValue* sync = j.FindMutable("sync")) {
     sync->Erase("wall_s");
+    sync->Erase("start_wall_s");
     sync->Erase("doubled_grants");  // follows the network's losses, like the participants' counters
     if (runtime::JsonValue* parts = sync->FindMutable("participants")) {
       for (auto& member : parts->mutable_members()) {
@@ -72,7 +73,15 @@ Summary BuildSummary(const SummaryInput& in) {
   s.windows = static_cast<long long>(JsonNumberField(in.orchestrator_json, "windows", 0.0));
   s.wall_s = in.wall_s;
   const double run_wall = JsonNumberField(in.orchestrator_json, "wall_s", in.wall_s);
-  s.rtf = run_wall > 0 ? s.sim_s / run_wall : 0.0;
+  // The RTF leaves window 0 out: it also waits for every process to start
+  // (a Python controller's interpreter, a controller started by hand).
+  const double start_wall = JsonNumberField(in.orchestrator_json, "start_wall_s", 0.0);
+  const double start_sim = JsonNumberField(in.orchestrator_json, "start_sim_s", 0.0);
+  if (start_wall > 0 && run_wall > start_wall && s.sim_s > start_sim) {
+    s.rtf = (s.sim_s - start_sim) / (run_wall - start_wall);
+  } else {
+    s.rtf = run_wall > 0 ? s.sim_s / run_wall : 0.0;
+  }
 
   std::vector<SummarySection> sections;
   if (s.status == "complete" || s.status == "aborted" || s.status == "interrupted") {

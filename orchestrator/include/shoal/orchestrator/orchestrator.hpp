@@ -35,6 +35,10 @@ class Orchestrator {
   const Scheduler& scheduler() const { return s_; }
   // Wall seconds from the first grant to the end.
   double wall_s() const;
+  // Window 0's wall and sim time (0 until window 1 is granted): window 0
+  // waits for every process to start, so the RTF leaves it out.
+  double start_wall_s() const;
+  double start_sim_s() const;
 
   // Abort from outside (a node that cannot go on, the launcher on a dead child).
   void Abort(const std::string& culprit, const std::string& reason);

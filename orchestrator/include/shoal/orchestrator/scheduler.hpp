@@ -134,6 +134,11 @@ class Scheduler {
   const std::map<std::string, ParticipantRecord>& records() const { return records_; }
   const SchedulerParams& params() const { return params_; }
   WallClock::time_point first_grant() const { return first_grant_; }
+  // Window 1's grant: window 0 also waits for every process to start (a
+  // Python controller's interpreter, a controller started by hand), so the
+  // run's speed is measured from here (time_point{} until then).
+  WallClock::time_point second_grant() const { return second_grant_; }
+  std::int64_t second_grant_utime() const { return second_grant_utime_; }
   const runtime::RtoEstimator& window_rto() const { return window_rto_; }
   std::int64_t grant_resend_messages() const { return grant_resend_messages_; }  // re-sent grants (each names its missing)
   // Under sustained loss every grant goes out twice, and participants then
@@ -200,7 +205,8 @@ class Scheduler {
   std::int64_t copies_now_{0}, copies_before_{0};    // DONE datagrams of the current and the previous window
   std::int64_t doubled_grants_{0};
   bool window_recovering_{false};  // a participant re-requested an input in this window
-  WallClock::time_point started_{}, first_grant_{}, ended_{}, window_sent_{};
+  WallClock::time_point started_{}, first_grant_{}, second_grant_{}, ended_{}, window_sent_{};
+  std::int64_t second_grant_utime_{0};
   std::string abort_reason_, culprit_;
   std::vector<Outgoing> out_;
   WallClock::time_point deadline_{};
