@@ -2,4 +2,5 @@
 # run_test's embedded runs stay in this process (no child process): unit.
 shoal_add_test(run_test LABEL unit TIMEOUT 300 SOURCES run_test.cpp DEPS shoal_launcher)
 shoal_add_test(summary_test LABEL unit SOURCES summary_test.cpp DEPS shoal_launcher)
+shoal_add_test(port_block_test LABEL unit SOURCES port_block_test.cpp DEPS shoal_launcher)
 shoal_add_test(regress_test LABEL unit SOURCES regress_test.cpp DEPS shoal_launcher)

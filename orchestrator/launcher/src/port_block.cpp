@@ -29,20 +29,30 @@ std::string NetnsSuffix() {
 }
 }  // namespace
 
-PortBlock::~PortBlock() {
-  if (fd_ >= 0) ::close(fd_);
+PortBlock::~PortBlock() { Release(); }
+
+// Removed while still locked: a run that opened the file meanwhile gets the
+// lock on the removed file, sees that its name now means another (or no)
+// file, and takes the name again (Take).
+void PortBlock::Release() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());
+  ::close(fd_);
+  fd_ = -1;
 }
 
-PortBlock::PortBlock(PortBlock&& o) noexcept : fd_(o.fd_), base_(o.base_), holder_(std::move(o.holder_)) {
+PortBlock::PortBlock(PortBlock&& o) noexcept
+    : fd_(o.fd_), base_(o.base_), holder_(std::move(o.holder_)), path_(std::move(o.path_)) {
   o.fd_ = -1;
 }
 
 PortBlock& PortBlock::operator=(PortBlock&& o) noexcept {
   if (this != &o) {
-    if (fd_ >= 0) ::close(fd_);
+    Release();
     fd_ = o.fd_;
     base_ = o.base_;
     holder_ = std::move(o.holder_);
+    path_ = std::move(o.path_);
     o.fd_ = -1;
   }
   return *this;
@@ -56,24 +66,40 @@ PortBlock PortBlock::Take(const std::string& group, int base) {
   std::filesystem::create_directories(dir, ec);
   ::chmod(dir.c_str(), 01777);  // shared by every user's runs, like /tmp
   const std::string path = dir + "/udpm-" + group + "-" + std::to_string(base) + NetnsSuffix() + ".lock";
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd < 0) {
-    b.holder_ = "unknown (cannot open " + path + ")";
-    return b;
-  }
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    std::ifstream in(path);
-    std::string who;
-    std::getline(in, who);
-    b.holder_ = who.empty() ? "another run" : who;
+  int fd = -1;
+  for (int attempt = 0;; ++attempt) {
+    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      b.holder_ = "unknown (cannot open " + path + ")";
+      return b;
+    }
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      std::ifstream in(path);
+      std::string who;
+      std::getline(in, who);
+      b.holder_ = who.empty() ? "another run" : who;
+      ::close(fd);
+      return b;
+    }
+    // Locked; but the run that held it may have removed the file since we
+    // opened it: then the lock is on a file nobody else will open.
+    struct stat mine {}, named {};
+    if (::fstat(fd, &mine) == 0 && ::stat(path.c_str(), &named) == 0 && mine.st_ino == named.st_ino &&
+        mine.st_dev == named.st_dev) {
+      break;
+    }
     ::close(fd);
-    return b;
+    if (attempt == 8) {
+      b.holder_ = "unknown (" + path + " keeps being replaced)";
+      return b;
+    }
   }
   const std::string me = "pid " + std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd, 0) == 0) {
     [[maybe_unused]] ssize_t w = ::pwrite(fd, me.data(), me.size(), 0);
   }
   b.fd_ = fd;
+  b.path_ = path;
   return b;
 }
 

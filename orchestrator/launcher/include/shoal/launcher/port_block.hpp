@@ -9,6 +9,9 @@
 // process drops other runs' messages by run_id — but two runs on one block
 // wake each other's processes for every message. Locks are per network
 // namespace, as if each were a host (separate networks unless bridged).
+// A run that ends removes its lock file (one per test namespace piled up
+// in /tmp/shoal-locks before); whoever took a file that was removed under
+// it takes it again by name.
 #include <string>
 
 namespace shoal::launcher {
@@ -36,9 +39,12 @@ class PortBlock {
   const std::string& holder() const { return holder_; }  // "pid N" of the run holding it, when not held
 
  private:
+  void Release();
+
   int fd_{-1};
   int base_{0};
   std::string holder_;
+  std::string path_;  // the lock file, while held
 };
 
 // Where the lock files live ($SHOAL_LOCK_DIR, else /tmp/shoal-locks).
