@@ -184,6 +184,23 @@ TEST(VehicleSimInvariants, AUniformCurrentOnlyAddsItsDrift) {
   EXPECT_LT(std::abs(moving.mass_position_m - still.mass_position_m), 1e-9);
   const TruthState dragged = run(c, InitialState::Frame::kOverGround);
   EXPECT_GT(std::abs(dragged.rpy_rad.z() - still.rpy_rad.z()), 0.01);
+  // Moved with the water before the first step (the node does it for the
+  // t = 0 STATE): over ground at once, through the water as given, and the
+  // run bit-identical to one that adds the current in its first step.
+  InitialState init = AtDepth(20.0);
+  init.v_body_mps = {1.0, 0.0, 0.0};
+  VehicleSim early(p, init);
+  early.StartInWater(c);
+  const TruthState t0 = early.truth();
+  EXPECT_LT((t0.v_body_mps - (init.v_body_mps + c)).norm(), 1e-12);  // level, heading north: body = NED axes
+  EXPECT_LT((t0.v_water_body_mps - init.v_body_mps).norm(), 1e-12);
+  early.StartInWater(c);  // once only
+  EXPECT_LT((early.truth().v_body_mps - t0.v_body_mps).norm(), 1e-15);
+  WaterSample water = Still(p);
+  water.current_ned_mps = c;
+  RunFor(&early, cmd, water, kDuration, kDt);
+  EXPECT_EQ(early.truth().p_ned_m, moving.p_ned_m);
+  EXPECT_EQ(early.truth().rpy_rad, moving.rpy_rad);
 }
 
 // Steady turn from the force balance: sway force (fin + Y_vv v|v| minus the

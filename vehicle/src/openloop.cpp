@@ -268,6 +268,7 @@ int OpenLoopMain(int argc, char** argv) {
       next_out_us = every_us > 0 ? (sim.utime() / every_us + 1) * every_us : sim.utime() + 1;
     }
   };
+  sim.StartInWater(water.current_ned_mps);  // at rest in the water: drifting with it from t = 0
   maybe_write();
   while (sim.utime() < end_us) {
     const double t_s = static_cast<double>(sim.utime()) * 1e-6;

@@ -275,6 +275,20 @@ VehicleSim::~VehicleSim() = default;
 VehicleSim::VehicleSim(VehicleSim&&) noexcept = default;
 VehicleSim& VehicleSim::operator=(VehicleSim&&) noexcept = default;
 
+void VehicleSim::StartInWater(const Eigen::Vector3d& current_ned_mps) {
+  Impl& s = *impl_;
+  if (!s.add_current_at_first_step) return;
+  s.add_current_at_first_step = false;
+  InitOdeThread();
+  for (dBodyID b : {s.hull, s.battery, s.drop}) {
+    if (!b) continue;
+    const dReal* v = dBodyGetLinearVel(b);
+    const Eigen::Vector3d& c = current_ned_mps;
+    dBodySetLinearVel(b, v[0] + c.x(), v[1] + c.y(), v[2] + c.z());
+  }
+  s.current_ned_mps = current_ned_mps;
+}
+
 void VehicleSim::Step(const ActuatorCommand& cmd, const WaterSample& water, double dt_s) {
   if (!(dt_s > 0.0)) throw std::invalid_argument("VehicleSim::Step: dt_s must be > 0");
   InitOdeThread();
@@ -282,16 +296,8 @@ void VehicleSim::Step(const ActuatorCommand& cmd, const WaterSample& water, doub
   const VehicleParams& p = s.p;
   s.act = StepActuators(p, cmd, s.act, dt_s);
   if (s.act.drop_weight_released) s.ReleaseDropWeight();
+  StartInWater(water.current_ned_mps);
   s.current_ned_mps = water.current_ned_mps;
-  if (s.add_current_at_first_step) {
-    s.add_current_at_first_step = false;
-    for (dBodyID b : {s.hull, s.battery, s.drop}) {
-      if (!b) continue;
-      const dReal* v = dBodyGetLinearVel(b);
-      const Eigen::Vector3d c = water.current_ned_mps;
-      dBodySetLinearVel(b, v[0] + c.x(), v[1] + c.y(), v[2] + c.z());
-    }
-  }
 
   Eigen::Vector3d p_ref, v_ref, w_ned;
   s.RefKinematics(&p_ref, &v_ref, &w_ned);

@@ -245,6 +245,9 @@ bool VehicleNode::StageWater0() {
       participant_.SetWaitingOn(spec_.name + ".ENV");
       return false;
     }
+    // A start through the water: the vehicle moves with it from t = 0 on,
+    // in this first STATE too (the first substep samples the same water).
+    sim_.StartInWater(water_now_.current_ned_mps);
     BuildState(window_.t0_utime, water_now_, &state_msg_, &pose_t0_);
   }
   next_state_utime_ = -1;

@@ -104,6 +104,13 @@ class VehicleSim {
   // Advances dt_s (> 0, typically 0.02) with `cmd` held and `water` sampled
   // at the start of the step.
   void Step(const ActuatorCommand& cmd, const WaterSample& water, double dt_s);
+  // Before the first Step, for a start through the water: moves every body
+  // with `current_ned_mps` now, so that the state at the start (truth(), the
+  // t = 0 sensors) is over ground as well; the first Step then does not add
+  // it again. Given the current that the first Step gets, the run is
+  // bit-identical to one without this call. Does nothing after the first
+  // Step, or for a start over ground.
+  void StartInWater(const Eigen::Vector3d& current_ned_mps);
 
   // The reference point's position (NED), bit-equal to truth().p_ned_m at a
   // fraction of its cost (the node asks for it twice per substep).
