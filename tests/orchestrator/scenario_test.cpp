@@ -140,6 +140,11 @@ TEST(ShoalCli, BadFlagsAndFilesOfTheOtherCommandsAreUsageErrors) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--fleet: '0': want an integer in [1, 64]"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("hotbunk"), std::string::npos) << "nothing runs before the flags are checked";
+  for (const char* bad : {"--ring 1", "--ring 257", "--ring 8 --scenario x.yaml"}) {
+    r = testing::RunCmd(testing::ShoalBin() + " bench loss " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--ring N wants 2..256 participants, and no --scenario"), std::string::npos) << r.output;
+  }
 }
 
 // ---- issue 14: bad input that used to get through. Each is exit 2 with the

@@ -42,7 +42,7 @@ const char* kBenchUsage =
     "                        [--hosts H]\n"
     "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--threads 1,C] [--duration-s S] [--lcm-url URL]\n"
     "                           [--view] [--repeat N]\n"
-    "       shoal bench loss [--scenario FILE] [--loss 0,5,20] [--repeat N]\n"
+    "       shoal bench loss [--scenario FILE | --ring N] [--loss 0,5,20] [--repeat N]\n"
     "       shoal bench sweep [--scenario FILE] [--runs N] [--jobs N]   (campaign throughput: shoal bench sweep --help)\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
@@ -64,6 +64,9 @@ const char* kBenchUsage =
     "namespace that drops P % of the UDP datagrams it receives (nftables numgen),\n"
     "against the lossless RTF of the same bench run; checks that every run's\n"
     "state digests equal an embedded run's. Needs root (ip netns, nft).\n"
+    "  --ring N    instead of a scenario: N test participants in a ring (each waits\n"
+    "              for its predecessor's value every window; 100 s of 0.2 s windows),\n"
+    "              a fleet's synchronization and loss recovery without its physics\n"
     "  --view      also run each row with the live viewer (shoal run --view): its\n"
     "              feed on the recorder and one page reading the live stream; prints\n"
     "              the RTF with and without it and the cost in percent\n"
@@ -427,13 +430,26 @@ std::string ReadAll(const std::string& path) {
   return ss.str();
 }
 
+// N test participants, each waiting for its predecessor's value every window.
+std::string RingScenario(int n) {
+  std::ostringstream y;
+  y << "name: ring" << n << "\nseed: 7\nduration_s: 100\nwindow_s: 0.2\nparticipants:\n";
+  for (int i = 0; i < n; ++i) y << "  - {name: p" << i << ", peers: [p" << (i + n - 1) % n << "]}\n";
+  return y.str();
+}
+
 int LossBench(const runtime::Args& a, const std::string& bin_dir) {
   const std::string source_dir = SHOAL_SOURCE_DIR_FOR_BENCH;
-  const std::string scenario = a.Get("scenario", source_dir + "/scenarios/hotbunk.yaml");
+  std::string scenario = a.Get("scenario", source_dir + "/scenarios/hotbunk.yaml");
   const std::vector<int> rates = a.GetIntList("loss", "0,5,20", 0, 90);
   const long long repeat = a.GetInt("repeat", 1);
+  const long long ring = a.GetInt("ring", 0);
   if (repeat < 1 || repeat > 20) {
     std::cerr << "shoal bench loss: --repeat must be in [1, 20]\n";
+    return kExitUsage;
+  }
+  if (ring != 0 && (ring < 2 || ring > 256 || !a.Get("scenario").empty())) {
+    std::cerr << "shoal bench loss: --ring N wants 2..256 participants, and no --scenario\n";
     return kExitUsage;
   }
   if (::geteuid() != 0) {
@@ -443,6 +459,10 @@ int LossBench(const runtime::Args& a, const std::string& bin_dir) {
   const std::string shoal = bin_dir + "/shoal";
   const std::string tmp = "/tmp/shoal-bench-loss-" + std::to_string(::getpid());
   std::filesystem::create_directories(tmp);
+  if (ring > 0) {
+    scenario = tmp + "/ring" + std::to_string(ring) + ".yaml";
+    std::ofstream(scenario) << RingScenario(static_cast<int>(ring));
+  }
   int rc = 0;
   Sh(shoal + " run " + scenario + " --embedded --quiet --out " + tmp + "/embedded", &rc);
   if (rc != 0 && rc != 1) {
