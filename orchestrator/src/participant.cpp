@@ -29,9 +29,11 @@ Participant::Participant(Bus& bus, std::string name, std::string kind, std::stri
 void Participant::HandleGrant(const shoal::grant_t& g) {
   granted_once_ = true;
   if (g.window == window_.index) {
-    // Under sustained loss the orchestrator sends each grant twice; a
-    // redundant participant has then already sent its DONE twice and
-    // answers a grant for everyone only from the third copy on (a re-send).
+    // Under sustained loss the orchestrator sends each grant twice (naming
+    // nobody; a re-sent grant names whom it lacks); a redundant participant
+    // has then already sent its DONE twice and does not answer the copy.
+    // (A third copy naming nobody, from an orchestrator that named nobody
+    // when everyone was late, is answered.)
     if (g.missing.empty() && ++grant_copies_ == 2 && redundant_ && !in_window_ && have_done_) return;
     // Repeated grant: the orchestrator lost our DONE (or it is still coming).
     // It names whose DONE it lacks; nobody named = everyone.
@@ -54,10 +56,11 @@ void Participant::HandleGrant(const shoal::grant_t& g) {
     ++stats_.duplicates_dropped;  // stale, or a grant racing ahead of our DONE
     return;
   }
-  // Redundant while one of the last 3 windows' grants came twice (a lost
-  // copy does not switch it off); the orchestrator doubles under loss.
+  // Redundant while one of the last 8 windows' grants came twice: a window
+  // with a copy lost does not switch it off (both copies came in none of 8
+  // with probability (1 - (1 - p)^2)^8: 3 % at 40 % loss, 3 windows gave 26 %).
   twice_ = static_cast<std::uint8_t>((twice_ << 1) | (g.window == window_.index + 1 && grant_copies_ >= 2 ? 1 : 0));
-  redundant_ = (twice_ & 7) != 0;
+  redundant_ = twice_ != 0;
   grant_copies_ = 1;
   window_ = Window{g.window, g.t0_utime, g.t1_utime, g.final != 0};
   in_window_ = true;

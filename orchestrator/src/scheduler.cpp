@@ -151,8 +151,7 @@ void Scheduler::GrantNext(WallClock::time_point now) {
     return;
   }
   if (params_.rtf > 0.0) {
-    const auto due = first_grant_ + std::chrono::microseconds(
-                                        static_cast<std::int64_t>(static_cast<double>(t0_) / params_.rtf));
+    const auto due = PacedDue();
     if (now < due) {
       grant_pending_ = true;  // Tick grants it when the wall clock catches up
       Recompute();
@@ -211,6 +210,16 @@ void Scheduler::GrantNext(WallClock::time_point now) {
   Recompute();
 }
 
+// When the grant of t0_ is due at --rtf: from window 1's grant on (window 0
+// also waits for every process to start; anchored there, a slow start would
+// be caught up by a burst of windows faster than asked for).
+WallClock::time_point Scheduler::PacedDue() const {
+  const bool anchored = window_ >= 1;
+  const auto anchor = anchored ? second_grant_ : first_grant_;
+  const std::int64_t from = anchored ? second_grant_utime_ : 0;
+  return anchor + std::chrono::microseconds(static_cast<std::int64_t>(static_cast<double>(t0_ - from) / params_.rtf));
+}
+
 std::chrono::microseconds Scheduler::GrantTimeout(const ParticipantRecord& r) const {
   const auto window = window_rto_.Timeout(r.retries);
   return own_timeouts_ ? std::min(window, r.rto.Timeout(r.retries) * (1 << r.carried)) : window;
@@ -219,7 +228,9 @@ std::chrono::microseconds Scheduler::GrantTimeout(const ParticipantRecord& r) co
 void Scheduler::SampleLoss(double p) { loss_ += (p - loss_) / kLossWindows; }
 
 void Scheduler::UpdateLossEstimate(double share_resent) {
-  if (window_ == 0) return;  // called for the new window: none closed yet
+  // Called for the new window. Window 0's close says nothing about loss: it
+  // waits for every process to start, and a slow start re-grants everyone.
+  if (window_ <= 1) return;
   // The window closing now, when it went out once: a lost grant or a lost
   // DONE each re-grant a participant, ~2p of them.
   if (!doubled_now_) SampleLoss(share_resent / 2.0);
@@ -232,8 +243,11 @@ void Scheduler::UpdateLossEstimate(double share_resent) {
   // window in which the orchestrator was descheduled and re-granted everyone.
   const int resent_lately = __builtin_popcount(resent_windows_);
   const double lossy_windows = 1.0 - std::pow(1.0 - loss_, 2.0 * n);
-  if (!doubling_ && loss_ > kDoubleAbove && resent_lately >= kDoubleWindows) doubling_ = true;
-  if (doubling_ && lossy_windows < kDoubleLossyShare) doubling_ = false;
+  if (!doubling_ && loss_ > kDoubleAbove && resent_lately >= kDoubleWindows && lossy_windows >= kDoubleOnShare) {
+    doubling_ = true;
+  } else if (doubling_ && lossy_windows < kDoubleOffShare) {
+    doubling_ = false;
+  }
   if (!own_timeouts_ && loss_ > kOwnAbove && resent_lately >= 4) own_timeouts_ = true;
   if (own_timeouts_ && loss_ < kOwnBelow) own_timeouts_ = false;
 }
@@ -244,10 +258,11 @@ void Scheduler::Resend(WallClock::time_point now) {
     if (r.last_done_window != window_ && r.due <= now) overdue.push_back(&r);
   }
   if (overdue.empty()) return;
+  // Named even when everyone is overdue: a grant naming nobody is the grant
+  // itself (or its doubled copy), which a redundant participant that sent
+  // its DONE twice need not answer again.
   shoal::grant_t g = grant_;
-  if (overdue.size() < records_.size()) {
-    for (const ParticipantRecord* r : overdue) g.missing.push_back(r->name);
-  }
+  for (const ParticipantRecord* r : overdue) g.missing.push_back(r->name);
   g.n_missing = static_cast<std::int32_t>(g.missing.size());
   ++grant_resend_messages_;
   for (ParticipantRecord* r : overdue) {
@@ -371,8 +386,7 @@ void Scheduler::Recompute() {
   } else if (status_ == RunStatus::kWaitingForJoins) {
     deadline_ = started_ + params_.join_timeout;
   } else if (grant_pending_) {
-    deadline_ = first_grant_ +
-                std::chrono::microseconds(static_cast<std::int64_t>(static_cast<double>(t0_) / params_.rtf));
+    deadline_ = PacedDue();
   } else {
     const auto timeout = WindowTimeout();
     auto t = window_sent_ + timeout;

@@ -284,12 +284,13 @@ TEST(Protocol, ADoneAfterARepeatedGrantIsSentTwice) {
   EXPECT_EQ(dones, (std::vector<std::int64_t>{0, 1, 1}));
 }
 
-TEST(Protocol, AfterADoubledGrantDonesAndStreamsGoOutTwiceForThreeWindows) {
+TEST(Protocol, AfterADoubledGrantDonesAndStreamsGoOutTwiceForEightWindows) {
   // Rule (runtime/participant.cpp, stamped.hpp): the orchestrator sends
-  // each grant twice under sustained loss; a participant that got a grant
-  // twice in one of the last 3 windows sends its DONEs and stamped streams
-  // twice, does not answer the grant's second copy a third time, and still
-  // answers a re-sent grant (a third copy).
+  // each grant twice under sustained loss, both copies naming nobody; a
+  // participant that got a grant twice in one of the last 8 windows sends
+  // its DONEs and stamped streams twice and does not answer the grant's
+  // second copy a third time. A re-sent grant names whom it lacks, and is
+  // answered.
   runtime::Bus bus(Memq());
   runtime::Participant part(bus, "a", "test", "r");
   runtime::StreamCache<shoal::test_value_t> out(bus, "TEST.a", "r", &part);
@@ -305,23 +306,29 @@ TEST(Protocol, AfterADoubledGrantDonesAndStreamsGoOutTwiceForThreeWindows) {
   bus.Subscribe<shoal::test_value_t>("TEST.a", [&](const shoal::test_value_t& v, const std::string&) {
     ++values[v.utime / 200'000];
   });
-  auto grant = [&](std::int64_t k, int copies) {
+  auto grant = [&](std::int64_t k, int copies, std::vector<std::string> missing = {}) {
     shoal::grant_t g{};
     g.run_id = "r";
     g.window = k;
     g.t0_utime = k * 200'000;
     g.t1_utime = (k + 1) * 200'000;
+    g.missing = std::move(missing);
+    g.n_missing = static_cast<std::int32_t>(g.missing.size());
     for (int c = 0; c < copies; ++c) bus.Publish("SHOAL_GRANT", g);
     for (int i = 0; i < 8; ++i) bus.HandleOnce(1);
   };
-  grant(0, 1);  // once: one DONE, one value
-  grant(1, 2);  // twice, not yet redundant: the second copy is answered
-  grant(2, 2);  // redundant: two DONEs, two values, the second copy not answered
-  grant(2, 1);  // a re-sent grant (third copy): answered
-  for (std::int64_t k = 3; k <= 6; ++k) grant(k, 1);  // once: redundant for windows 3..5
-  EXPECT_EQ(dones, (std::map<std::int64_t, int>{{0, 1}, {1, 2}, {2, 3}, {3, 2}, {4, 2}, {5, 2}, {6, 1}}));
-  EXPECT_EQ(values, (std::map<std::int64_t, int>{{0, 1}, {1, 1}, {2, 2}, {3, 2}, {4, 2}, {5, 2}, {6, 1}}));
-  EXPECT_EQ(out.doubled(), 4);
+  grant(0, 1);           // once: one DONE, one value
+  grant(1, 2);           // twice, not yet redundant: the second copy is answered
+  grant(2, 2);           // redundant: two DONEs, two values, the second copy not answered
+  grant(2, 1, {"a"});    // a re-sent grant naming it: answered
+  grant(2, 1, {"b"});    // naming another: not
+  for (std::int64_t k = 3; k <= 11; ++k) grant(k, 1);  // once: still redundant for windows 3..10
+  std::map<std::int64_t, int> want_dones{{0, 1}, {1, 2}, {2, 3}}, want_values{{0, 1}, {1, 1}, {2, 2}};
+  for (std::int64_t k = 3; k <= 10; ++k) want_dones[k] = want_values[k] = 2;
+  want_dones[11] = want_values[11] = 1;
+  EXPECT_EQ(dones, want_dones);
+  EXPECT_EQ(values, want_values);
+  EXPECT_EQ(out.doubled(), 9);
   EXPECT_FALSE(part.redundant());
 }
 

@@ -202,7 +202,7 @@ TEST(Scheduler, BeforeAnyRoundTripTheGrantIsResentAfterTheInitialTimeout) {
   const auto g = Grants(s);
   ASSERT_EQ(g.size(), 1u);
   EXPECT_EQ(g[0].window, 0);
-  EXPECT_EQ(g[0].n_missing, 0);  // everyone is missing: nobody named
+  EXPECT_EQ(g[0].missing, std::vector<std::string>{"a"});  // named even when everyone is late
   EXPECT_EQ(s.records().at("a").grant_resends, 1);
 }
 
@@ -437,6 +437,32 @@ TEST(Scheduler, UnderSustainedLossEveryGrantGoesOutTwiceAndStopsWhenItClears) {
   EXPECT_EQ(copies.back(), 1u);
   EXPECT_GT(s.doubled_grants(), 0);
   EXPECT_EQ(copies.front(), 2u);
+}
+
+// Window 0 also waits for every process to start (a controller started by
+// hand, a Python interpreter): its re-grants are not loss, and --rtf paces
+// from window 1's grant on, not by a burst that catches up the slow start.
+TEST(Scheduler, AStartThatWaitedForItsControllersIsNotLossAndPacingStartsAfterIt) {
+  auto p = Params({"a", "b"}, 10'000'000);
+  p.rtf = 1.0;
+  Scheduler s(p, kT0);
+  Start(s, {"a", "b"});
+  // 340 ms until the controllers answer; the grant is re-sent meanwhile.
+  while (s.next_deadline() < kT0 + milliseconds(340)) s.Tick(s.next_deadline());
+  EXPECT_GT(s.records().at("a").grant_resends, 0);
+  Grants(s);
+  s.OnDone(Done("a", 0), kT0 + milliseconds(340));
+  s.OnDone(Done("b", 0), kT0 + milliseconds(340));
+  ASSERT_EQ(Grants(s).size(), 1u);  // window 1 at once: it was due at 200 ms
+  EXPECT_EQ(s.second_grant(), kT0 + milliseconds(340));
+  s.OnDone(Done("a", 1), kT0 + milliseconds(341));
+  s.OnDone(Done("b", 1), kT0 + milliseconds(341));
+  EXPECT_TRUE(Grants(s).empty());
+  EXPECT_EQ(s.next_deadline(), kT0 + milliseconds(540));  // 200 ms after window 1's grant, not at 400 ms
+  s.Tick(kT0 + milliseconds(540));
+  EXPECT_EQ(Grants(s).size(), 1u);
+  EXPECT_EQ(s.loss_estimate(), 0.0);
+  EXPECT_FALSE(s.own_grant_timeouts());
 }
 
 TEST(Scheduler, AResentGrantNamesOnlyTheOverdueParticipants) {

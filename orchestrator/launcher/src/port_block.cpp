@@ -36,7 +36,13 @@ PortBlock::~PortBlock() { Release(); }
 // file, and takes the name again (Take).
 void PortBlock::Release() {
   if (fd_ < 0) return;
-  ::unlink(path_.c_str());
+  // Only if the name still means our file: one removed under us (a /tmp
+  // cleaner) may have been made anew and locked by another run since.
+  struct stat mine {}, named {};
+  if (::fstat(fd_, &mine) == 0 && ::stat(path_.c_str(), &named) == 0 && mine.st_ino == named.st_ino &&
+      mine.st_dev == named.st_dev) {
+    ::unlink(path_.c_str());
+  }
   ::close(fd_);
   fd_ = -1;
 }

@@ -145,9 +145,10 @@ class Scheduler {
   // send their DONEs and stamped streams twice too (docs/PROTOCOL.md,
   // "Retransmission"): on once most recent windows needed a re-sent grant,
   // off once the loss measured from the DONE copies would leave fewer than
-  // a quarter of the windows with a loss. Lossless runs never double.
+  // a fifth of the windows with a loss. Lossless runs never double.
   bool doubling_grants() const { return doubling_; }
   bool own_grant_timeouts() const { return own_timeouts_; }
+  double loss_estimate() const { return loss_; }  // datagram loss p, a running mean over ~16 windows
   std::int64_t doubled_grants() const { return doubled_grants_; }
   WallClock::time_point ended() const { return ended_; }
 
@@ -165,6 +166,7 @@ class Scheduler {
   void End(bool aborted, const std::string& reason, WallClock::time_point now);
   std::int64_t NextT1() const;
   std::chrono::microseconds WindowTimeout() const;
+  WallClock::time_point PacedDue() const;
   std::string Producer(const std::string& channel) const;
   std::string WaitChain(const std::string& first, std::string* root) const;
 
@@ -185,14 +187,14 @@ class Scheduler {
   // twice (each participant sends its DONE twice: (1 - p) of 2N arrive).
   static constexpr double kLossWindows = 16.0;
   double loss_{0.0};
-  // Grants twice: on once re-sent grants came in 8 of the last 16 windows
-  // (and p > 1 %, not a stalled host); off once 1 - (1 - p)^(2N), the share
-  // of windows that a grant or a DONE would lose when sent once, falls below
-  // a quarter. Each loss costs a timeout of about a window's length (the
-  // window's own round trip, or its participant's), a second copy of
-  // everything about a third of one (a ring of 64 on 2 cores).
+  // Grants twice: on once re-sent grants came in 8 of the last 16 windows,
+  // p > 1 % (not a stalled host) and 1 - (1 - p)^(2N), the share of windows
+  // that a grant or a DONE would lose when sent once, is 40 % or more; off
+  // once that share falls below 20 %. Each loss costs a timeout of about a
+  // window's length (the window's own round trip, or its participant's), a
+  // second copy of everything about a third of one (a ring of 64 on 2 cores).
   static constexpr int kDoubleWindows = 8;
-  static constexpr double kDoubleAbove = 0.01, kDoubleLossyShare = 0.25;
+  static constexpr double kDoubleAbove = 0.01, kDoubleOnShare = 0.4, kDoubleOffShare = 0.2;
   // Each grant on its own participant's round trip (GrantTimeout): on once
   // p > 2.5 % (5 % of the participants re-granted per window) and re-sent
   // grants came in 4 of the last 16 windows; off below 1.5 %. Without loss

@@ -91,7 +91,7 @@ class Participant {
   bool ended() const { return ended_; }
   bool in_window() const { return in_window_; }
   const Window& window() const { return window_; }
-  // One of the last 3 windows' grants came twice (the orchestrator doubles
+  // One of the last 8 windows' grants came twice (the orchestrator doubles
   // under sustained loss): the node's DONEs and stamped streams go out twice too.
   bool redundant() const { return redundant_; }
   ParticipantStats& stats() { return stats_; }
