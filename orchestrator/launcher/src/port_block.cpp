@@ -22,6 +22,13 @@ namespace {
 // Port blocks conflict within one network: runs in two network namespaces
 // (a test's, a bench's "host") have separate multicast unless the two are
 // bridged, so each namespace has its own locks, as each host has.
+// Whether `path` still names the file open as `fd`.
+bool NamesFile(const std::string& path, int fd) {
+  struct stat open_file {}, named {};
+  return ::fstat(fd, &open_file) == 0 && ::stat(path.c_str(), &named) == 0 && open_file.st_ino == named.st_ino &&
+         open_file.st_dev == named.st_dev;
+}
+
 std::string NetnsSuffix() {
   struct stat st {};
   if (::stat("/proc/self/ns/net", &st) != 0) return "";
@@ -38,11 +45,7 @@ void PortBlock::Release() {
   if (fd_ < 0) return;
   // Only if the name still means our file: one removed under us (a /tmp
   // cleaner) may have been made anew and locked by another run since.
-  struct stat mine {}, named {};
-  if (::fstat(fd_, &mine) == 0 && ::stat(path_.c_str(), &named) == 0 && mine.st_ino == named.st_ino &&
-      mine.st_dev == named.st_dev) {
-    ::unlink(path_.c_str());
-  }
+  if (NamesFile(path_, fd_)) ::unlink(path_.c_str());
   ::close(fd_);
   fd_ = -1;
 }
@@ -89,11 +92,7 @@ PortBlock PortBlock::Take(const std::string& group, int base) {
     }
     // Locked; but the run that held it may have removed the file since we
     // opened it: then the lock is on a file nobody else will open.
-    struct stat mine {}, named {};
-    if (::fstat(fd, &mine) == 0 && ::stat(path.c_str(), &named) == 0 && mine.st_ino == named.st_ino &&
-        mine.st_dev == named.st_dev) {
-      break;
-    }
+    if (NamesFile(path, fd)) break;
     ::close(fd);
     if (attempt == 8) {
       b.holder_ = "unknown (" + path + " keeps being replaced)";
