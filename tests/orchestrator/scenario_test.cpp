@@ -145,6 +145,10 @@ TEST(ShoalCli, BadFlagsAndFilesOfTheOtherCommandsAreUsageErrors) {
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
     EXPECT_NE(r.output.find("--ring N wants 2..256 participants, and no --scenario"), std::string::npos) << r.output;
   }
+  for (const char* bad : {"--fleet 0x", "--fleet 65", "--fleet 4 --ring 8", "--fleet 4 --duration-s -1"}) {
+    r = testing::RunCmd(testing::ShoalBin() + " bench loss " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+  }
 }
 
 // ---- issue 14: bad input that used to get through. Each is exit 2 with the

@@ -42,7 +42,7 @@ const char* kBenchUsage =
     "                        [--hosts H]\n"
     "       shoal bench mission [--scenario FILE] [--fleet 1,2,4,8] [--threads 1,C] [--duration-s S] [--lcm-url URL]\n"
     "                           [--view] [--repeat N]\n"
-    "       shoal bench loss [--scenario FILE | --ring N] [--loss 0,5,20] [--repeat N]\n"
+    "       shoal bench loss [--scenario FILE | --ring N | --fleet N] [--loss 0,5,20] [--repeat N]\n"
     "       shoal bench sweep [--scenario FILE] [--runs N] [--jobs N]   (campaign throughput: shoal bench sweep --help)\n"
     "Pure synchronization overhead: N participants that do no work; one window is\n"
     "grant -> every DONE -> next grant. Prints windows/s and wall us per window.\n"
@@ -67,6 +67,8 @@ const char* kBenchUsage =
     "  --ring N    instead of a scenario: N test participants in a ring (each waits\n"
     "              for its predecessor's value every window; 100 s of 0.2 s windows),\n"
     "              a fleet's synchronization and loss recovery without its physics\n"
+    "  --fleet N   instead of a scenario: the fleet of N circling yo-yo vehicles of\n"
+    "              `bench mission` (--duration-s S, default 600)\n"
     "  --view      also run each row with the live viewer (shoal run --view): its\n"
     "              feed on the recorder and one page reading the live stream; prints\n"
     "              the RTF with and without it and the cost in percent\n"
@@ -448,8 +450,14 @@ int LossBench(const runtime::Args& a, const std::string& bin_dir) {
     std::cerr << "shoal bench loss: --repeat must be in [1, 20]\n";
     return kExitUsage;
   }
+  const long long fleet = a.GetInt("fleet", 0);
+  const double fleet_s = a.GetDouble("duration-s", 600.0);
   if (ring != 0 && (ring < 2 || ring > 256 || !a.Get("scenario").empty())) {
     std::cerr << "shoal bench loss: --ring N wants 2..256 participants, and no --scenario\n";
+    return kExitUsage;
+  }
+  if (fleet != 0 && (fleet < 1 || fleet > 64 || ring != 0 || !a.Get("scenario").empty() || !(fleet_s > 0))) {
+    std::cerr << "shoal bench loss: --fleet N wants 1..64 vehicles and --duration-s > 0, and no --scenario or --ring\n";
     return kExitUsage;
   }
   if (::geteuid() != 0) {
@@ -462,6 +470,10 @@ int LossBench(const runtime::Args& a, const std::string& bin_dir) {
   if (ring > 0) {
     scenario = tmp + "/ring" + std::to_string(ring) + ".yaml";
     std::ofstream(scenario) << RingScenario(static_cast<int>(ring));
+  }
+  if (fleet > 0) {
+    scenario = tmp + "/fleet" + std::to_string(fleet) + ".yaml";
+    std::ofstream(scenario) << FleetScenario(static_cast<int>(fleet), fleet_s, source_dir);
   }
   int rc = 0;
   Sh(shoal + " run " + scenario + " --embedded --quiet --out " + tmp + "/embedded", &rc);
