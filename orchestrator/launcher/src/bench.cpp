@@ -507,8 +507,10 @@ int LossBench(const runtime::Args& a, const std::string& bin_dir) {
       Sh("ip netns delete " + ns);
       const std::string summary = ReadAll(out_dir + "/summary.json");
       const double rtf = JsonNumberField(summary, "rtf", 0.0);
-      const double windows = JsonNumberField(summary, "windows", 0.0);
-      const double run_wall = JsonNumberField(summary, "run_wall_s", 0.0);
+      // Like the RTF, from window 1 on (window 0 waits for the processes to start).
+      const double start_wall = JsonNumberField(summary, "start_wall_s", 0.0);
+      const double run_wall = JsonNumberField(summary, "run_wall_s", 0.0) - start_wall;
+      const double windows = JsonNumberField(summary, "windows", 0.0) - (start_wall > 0 ? 1.0 : 0.0);
       if (rate == 0 && r == 0) lossless = rtf;
       long resends = 0;
       const std::string key = "\"grant_resends\":";
