@@ -6,6 +6,9 @@
 #include "shoal/launcher/wire_recorder.hpp"
 
 #include <gtest/gtest.h>
+#include <memory>
+#include <filesystem>
+#include <fcntl.h>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -62,6 +65,29 @@ std::vector<Logged> ReadLog(const std::string& path) {
     out.push_back({e->channel, Bytes(p, p + e->datalen)});
   }
   return out;
+}
+
+// Its sockets are close-on-exec: the launcher starts every node and
+// controller after opening them, and each of those held all 129 before.
+TEST(WireRecorder, ProcessesStartedAfterItDoNotInheritItsSockets) {
+  runtime::BusConfig bus;
+  bus.base_port = 7667 + 64 * 130;  // a block of its own
+  std::unique_ptr<WireRecorder> rec;
+  try {
+    rec = std::make_unique<WireRecorder>(bus, ::testing::TempDir() + "/wire_recorder_cloexec.lcm");
+  } catch (const std::exception& e) {
+    GTEST_SKIP() << "no multicast here: " << e.what();
+  }
+  int sockets = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    std::error_code ec;
+    const auto target = std::filesystem::read_symlink(entry.path(), ec).string();
+    if (ec || target.rfind("socket:", 0) != 0) continue;
+    const int fd = std::stoi(entry.path().filename().string());
+    ++sockets;
+    EXPECT_NE(::fcntl(fd, F_GETFD) & FD_CLOEXEC, 0) << "fd " << fd << " (" << target << ") is inherited by children";
+  }
+  EXPECT_GE(sockets, bus.PortCount());
 }
 
 TEST(WireRecorder, WritesTheRunsMessagesInOrderAndDropsOtherRuns) {

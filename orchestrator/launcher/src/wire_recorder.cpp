@@ -21,7 +21,9 @@ namespace {
 constexpr std::size_t kWireLogFlushBytes = 8192;
 
 int OpenPort(const std::string& group, int port) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  // Close-on-exec: else every process the launcher starts afterwards (each
+  // node, each controller) holds the recorder's 129 sockets open.
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) throw std::runtime_error("recorder: socket: " + std::string(std::strerror(errno)));
   const int one = 1;
   ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
