@@ -69,7 +69,7 @@ std::vector<Logged> ReadLog(const std::string& path) {
 
 // Its sockets are close-on-exec: the launcher starts every node and
 // controller after opening them, and each of those held all 129 before.
-TEST(WireRecorder, ProcessesStartedAfterItDoNotInheritItsSockets) {
+TEST(WireRecorder, ProcessesStartedAfterItDoNotInheritItsSocketsOrItsLog) {
   runtime::BusConfig bus;
   bus.base_port = 7667 + 64 * 130;  // a block of its own
   std::unique_ptr<WireRecorder> rec;
@@ -88,6 +88,13 @@ TEST(WireRecorder, ProcessesStartedAfterItDoNotInheritItsSockets) {
     EXPECT_NE(::fcntl(fd, F_GETFD) & FD_CLOEXEC, 0) << "fd " << fd << " (" << target << ") is inherited by children";
   }
   EXPECT_GE(sockets, bus.PortCount());
+  // ... nor the log it writes.
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    std::error_code ec;
+    const auto target = std::filesystem::read_symlink(entry.path(), ec).string();
+    if (ec || target.find("wire_recorder_cloexec.lcm") == std::string::npos) continue;
+    EXPECT_NE(::fcntl(std::stoi(entry.path().filename().string()), F_GETFD) & FD_CLOEXEC, 0) << target;
+  }
 }
 
 TEST(WireRecorder, WritesTheRunsMessagesInOrderAndDropsOtherRuns) {

@@ -23,7 +23,9 @@ void Put64(std::uint8_t* b, std::uint64_t v) {
 }  // namespace
 
 LogWriter::LogWriter(const std::string& path, std::size_t flush_bytes)
-    : path_(path), file_(std::fopen(path.c_str(), "wb")), flush_bytes_(flush_bytes) {
+    // "e": close-on-exec, so that the nodes and controllers started after it
+    // do not hold the run's log open for writing.
+    : path_(path), file_(std::fopen(path.c_str(), "wbe")), flush_bytes_(flush_bytes) {
   if (!file_) throw std::runtime_error("cannot write the run log " + path);
   buffer_.reserve(flush_bytes_ + 65536);
 }
