@@ -199,11 +199,11 @@ void Scheduler::GrantNext(WallClock::time_point now) {
   }
   out_.push_back(grant_);
   if (doubling_) {
-    // A second copy: a grant then needs both lost, and each participant
-    // also answers the copy with its DONE (a copy that comes while it works
-    // makes it send its DONE twice), so a DONE needs both lost too; and a
-    // participant that got a window's grant twice publishes its stamped
-    // streams of the next window twice (runtime::StreamCache).
+    // A second copy: a grant then needs both lost. A participant that got
+    // a grant twice lately is redundant and sends its DONE and its stamped
+    // streams twice (runtime/participant.cpp, StreamCache); one that is not
+    // yet answers the copy with its DONE (or, still working, sends it
+    // twice). Either way a DONE needs both copies lost too.
     out_.push_back(grant_);
     ++doubled_grants_;
   }

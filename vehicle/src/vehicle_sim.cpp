@@ -296,7 +296,7 @@ void VehicleSim::Step(const ActuatorCommand& cmd, const WaterSample& water, doub
   const VehicleParams& p = s.p;
   s.act = StepActuators(p, cmd, s.act, dt_s);
   if (s.act.drop_weight_released) s.ReleaseDropWeight();
-  StartInWater(water.current_ned_mps);
+  if (s.add_current_at_first_step) StartInWater(water.current_ned_mps);
   s.current_ned_mps = water.current_ned_mps;
 
   Eigen::Vector3d p_ref, v_ref, w_ned;
